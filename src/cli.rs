@@ -1,0 +1,140 @@
+//! Command-line definitions of the verbs. Model parameters are not written out here: they come
+//! from the one parameter table (`model::params`), so every parameter is a flag with its unit and
+//! default in `--help`.
+
+use crate::model::params::Params;
+use clap::{Arg, ArgMatches, Args, Command, FromArgMatches, Parser, Subcommand, ValueEnum};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "harness",
+    version,
+    about = "cellsph: coupled SPH + coarse-grained model of plant cells drying, as an experiment harness"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub verb: Verb,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Verb {
+    /// Inflate one cell to turgor from flags (no manifest) and report its MCE and state.
+    Simulate(SimulateArgs),
+    /// Benchmark scenes: time steps and report throughput.
+    Bench(BenchArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SummaryFormat {
+    Json,
+    Text,
+}
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// Print the summary as one JSON object on stdout (json) or as lines of text (text).
+    #[arg(long, value_enum, default_value = "text")]
+    pub summary: SummaryFormat,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Also print the time series (one JSON object per sample) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub series: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BenchScene {
+    /// One time step of the paper-resolution cell (2067 wall / 3082 fluid by default).
+    Cell,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Which scene to time.
+    #[arg(value_enum)]
+    pub scene: BenchScene,
+    /// Timed steps (after the warm-up).
+    #[arg(long, default_value_t = 200)]
+    pub steps: usize,
+    /// Untimed warm-up steps.
+    #[arg(long, default_value_t = 20)]
+    pub warmup: usize,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    #[arg(long, value_enum, default_value = "text")]
+    pub summary: SummaryFormat,
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+/// Overrides of model parameters, one `--key VALUE` flag per entry of the parameter table.
+#[derive(Clone, Debug, Default)]
+pub struct ParamArgs {
+    pub overrides: Vec<(String, String)>,
+}
+
+impl ParamArgs {
+    /// The default parameters with the overrides applied.
+    pub fn resolve(&self) -> Result<Params, String> {
+        let mut p = Params::default();
+        for (k, v) in &self.overrides {
+            p.set(k, v)?;
+        }
+        Ok(p)
+    }
+}
+
+impl FromArgMatches for ParamArgs {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut out = ParamArgs::default();
+        out.update_from_arg_matches(m)?;
+        Ok(out)
+    }
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        for info in Params::info() {
+            if let Some(v) = m.get_one::<String>(info.key) {
+                self.overrides.push((info.key.to_string(), v.clone()));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Args for ParamArgs {
+    fn augment_args(mut cmd: Command) -> Command {
+        let defaults = Params::default();
+        for info in Params::info() {
+            let key = info.key;
+            let default = defaults.get(key).unwrap_or_default();
+            let unit = if info.unit == "-" {
+                String::new()
+            } else {
+                format!(" [{}]", info.unit)
+            };
+            let choices = if info.choices.is_empty() {
+                String::new()
+            } else {
+                format!(" (one of: {})", info.choices.join(", "))
+            };
+            let help = format!("{}{unit}{choices} [default: {default}]", info.doc.trim());
+            cmd = cmd.arg(
+                Arg::new(key)
+                    .long(key)
+                    .value_name("VALUE")
+                    .help(help)
+                    .help_heading("Model parameters")
+                    .value_parser(move |s: &str| -> Result<String, String> {
+                        Params::default().set(key, s).map(|_| s.to_string())
+                    }),
+            );
+        }
+        cmd
+    }
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}

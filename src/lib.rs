@@ -1,0 +1,8 @@
+//! cellsph: the coupled SPH + coarse-grained model of plant cells drying (Rathnayaka et al.),
+//! driven as an experiment harness. See README.md and shared/physics.md.
+
+pub mod bench;
+pub mod cli;
+pub mod model;
+pub mod runner;
+pub mod scene;

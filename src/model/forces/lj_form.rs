@@ -1,0 +1,84 @@
+//! The Lennard-Jones-type pair form shared by the wall-fluid repulsion and attraction (and, in
+//! aggregates, the cell-cell repulsion): the Monaghan (1994) / Liu & Liu (2003) boundary force
+//! (physics.md 2.5, seed eq. 4)
+//!
+//!   f(r) = f_0 [ (r_0/r)^n1 - (r_0/r)^n2 ] / r^2,   F_a = f(r_ab) x_ab,  F_b = -F_a
+//!
+//! f_0 in N m (the seed prints N/m; see physics.md 5 item 1). Its potential, with
+//! dE/dr = -f(r) r, is E(r) = f_0 [ (r_0/r)^n1 / n1 - (r_0/r)^n2 / n2 ].
+
+#[derive(Clone, Copy, Debug)]
+pub struct LjForm {
+    pub f0: f64,
+    pub r0: f64,
+    pub n1: i32,
+    pub n2: i32,
+}
+
+impl LjForm {
+    /// The scalar f(r) [N/m] such that the force on a is f x_ab.
+    #[inline(always)]
+    pub fn scalar(&self, r2: f64) -> f64 {
+        let s2 = self.r0 * self.r0 / r2;
+        let (a, b) = (powi_half(s2, self.n1), powi_half(s2, self.n2));
+        self.f0 * (a - b) / r2
+    }
+
+    /// E(r) [J].
+    pub fn energy(&self, r: f64) -> f64 {
+        let s = self.r0 / r;
+        self.f0 * (s.powi(self.n1) / self.n1 as f64 - s.powi(self.n2) / self.n2 as f64)
+    }
+}
+
+/// s2^(n/2) for even n by repeated multiplication (the common (12,6) case), powf otherwise.
+#[inline(always)]
+fn powi_half(s2: f64, n: i32) -> f64 {
+    if n % 2 == 0 {
+        s2.powi(n / 2)
+    } else {
+        s2.powf(n as f64 / 2.0)
+    }
+}
+
+use super::{Ctx, Forces, gather};
+use glam::DVec3;
+
+/// Adds f(r) x_ab for every wall-fluid pair of one cell with r_lo <= r < r_hi, on both sides:
+/// each fluid particle gathers over its wall neighbours and each wall particle over its fluid
+/// neighbours, so the pair forces are exactly opposite and the sums run in a fixed order.
+pub(crate) fn add_wall_fluid(ctx: &Ctx, out: &mut Forces, form: &LjForm, r_lo: f64, r_hi: f64) {
+    let (xf, xw) = (&ctx.state.fluid.x, &ctx.state.wall.x);
+    let (lo2, hi2) = (r_lo * r_lo, r_hi * r_hi);
+    let pair = |a: DVec3, b: DVec3| {
+        let d = a - b;
+        let r2 = d.length_squared();
+        if r2 >= lo2 && r2 < hi2 && r2 > 0.0 {
+            form.scalar(r2) * d
+        } else {
+            DVec3::ZERO
+        }
+    };
+    let (fw, wf) = (&ctx.nb.fw, &ctx.nb.wf);
+    gather(&mut out.fluid, |i| {
+        fw.of(i).iter().map(|&k| pair(xf[i], xw[k as usize])).sum()
+    });
+    gather(&mut out.wall, |k| {
+        wf.of(k).iter().map(|&i| pair(xw[k], xf[i as usize])).sum()
+    });
+}
+
+/// Sum over wall-fluid pairs of `e(r)` for r < r_hi.
+pub(crate) fn wall_fluid_energy(ctx: &Ctx, r_hi: f64, e: impl Fn(f64) -> f64) -> f64 {
+    let (xf, xw) = (&ctx.state.fluid.x, &ctx.state.wall.x);
+    let mut sum = 0.0;
+    for i in 0..xf.len() {
+        for &k in ctx.nb.fw.of(i) {
+            let r = (xf[i] - xw[k as usize]).length();
+            if r < r_hi {
+                sum += e(r);
+            }
+        }
+    }
+    sum
+}

@@ -1,0 +1,96 @@
+//! Force terms of seed eqs. (1) and (2), one file each. A term adds into caller-owned force
+//! arrays and reads a [`Ctx`]; it declares the fields it reads and the neighbour lists it needs,
+//! so a scene builds only the terms it uses and searches only the pairs they need.
+
+pub mod lj_attraction;
+pub mod lj_form;
+pub mod lj_repulsion;
+pub mod prescribed_pressure;
+pub mod sph_pressure;
+pub mod sph_viscosity;
+pub mod wall_bending;
+pub mod wall_contraction;
+pub mod wall_damping;
+pub mod wall_spring;
+
+use crate::model::kernel::Kernel;
+use crate::model::state::State;
+use crate::model::topology::WallTopology;
+use crate::model::verlet::Neighbourhood;
+use glam::DVec3;
+
+/// Everything a force term may read.
+pub struct Ctx<'a> {
+    pub state: &'a State,
+    pub topo: &'a WallTopology,
+    pub nb: &'a Neighbourhood,
+    pub kernel: Kernel,
+    /// Dryness state X/X0 driving the wall contraction (1 = fresh).
+    pub x_over_x0: f64,
+}
+
+/// Caller-owned force accumulators [N].
+#[derive(Clone, Debug, Default)]
+pub struct Forces {
+    pub wall: Vec<DVec3>,
+    pub fluid: Vec<DVec3>,
+}
+
+impl Forces {
+    pub fn zeros(n_wall: usize, n_fluid: usize) -> Forces {
+        Forces {
+            wall: vec![DVec3::ZERO; n_wall],
+            fluid: vec![DVec3::ZERO; n_fluid],
+        }
+    }
+    pub fn clear(&mut self) {
+        self.wall.fill(DVec3::ZERO);
+        self.fluid.fill(DVec3::ZERO);
+    }
+}
+
+/// Particle fields a term reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    Position,
+    /// The predicted velocity of the force evaluation.
+    Velocity,
+    Mass,
+    Density,
+    Pressure,
+    SmoothingLength,
+    /// The dryness state X/X0.
+    Dryness,
+}
+
+/// Which neighbour lists a term walks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Needs {
+    pub fluid_fluid: bool,
+    pub wall_fluid: bool,
+}
+
+pub trait ForceTerm: Send + Sync {
+    fn name(&self) -> &'static str;
+    fn reads(&self) -> &'static [Field];
+    fn needs(&self) -> Needs;
+    /// Interaction range of the wall-fluid pairs this term uses [m] (0 if none).
+    fn wall_fluid_range(&self) -> f64 {
+        0.0
+    }
+    /// Adds this term's forces into `out`.
+    fn add_forces(&self, ctx: &Ctx, out: &mut Forces);
+    /// Potential energy of a conservative term [J]; `None` for dissipative terms.
+    fn energy(&self, _ctx: &Ctx) -> Option<f64> {
+        None
+    }
+}
+
+/// Adds per-particle gathered contributions in parallel: `out[i] += f(i)`.
+pub(crate) fn gather(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
+    use rayon::prelude::*;
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, o)| *o += f(i));
+}

@@ -1,0 +1,55 @@
+//! SPH pressure force between fluid particles of one cell (seed eq. 1, F^p; physics.md 2.4):
+//!
+//!   F_i^p = - m_i sum_j m_j ( P_i / rho_i^2 + P_j / rho_j^2 ) grad_i W(r_ij, h_ij)
+//!
+//! with h_ij = (h_i + h_j)/2. Units: m [kg], P [Pa], rho [kg/m^3], grad W [1/m^4] -> N.
+//! Symmetric in i, j, so it conserves momentum pairwise. Wall particles do not enter (the seed's
+//! `ii` subscripts): the wall acts on the fluid only through the LJ terms.
+
+use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use glam::DVec3;
+
+pub struct SphPressure;
+
+impl ForceTerm for SphPressure {
+    fn name(&self) -> &'static str {
+        "sph_pressure"
+    }
+    fn reads(&self) -> &'static [Field] {
+        &[
+            Field::Position,
+            Field::Mass,
+            Field::Density,
+            Field::Pressure,
+            Field::SmoothingLength,
+        ]
+    }
+    fn needs(&self) -> Needs {
+        Needs {
+            fluid_fluid: true,
+            wall_fluid: false,
+        }
+    }
+    fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
+        let f = &ctx.state.fluid;
+        let (x, m, rho, p, h) = (&f.x, &f.m, &f.rho, &f.p, &f.h);
+        let k = ctx.kernel;
+        let ff = &ctx.nb.ff;
+        gather(&mut out.fluid, |i| {
+            let pi = p[i] / (rho[i] * rho[i]);
+            let mut acc = DVec3::ZERO;
+            for &j in ff.of(i) {
+                let j = j as usize;
+                let d = x[i] - x[j];
+                let r = d.length();
+                let inv_h = 2.0 / (h[i] + h[j]);
+                if r * inv_h >= 2.0 || r == 0.0 {
+                    continue;
+                }
+                let dw = k.dw_inv(r, inv_h);
+                acc -= (m[j] * (pi + p[j] / (rho[j] * rho[j])) * dw / r) * d;
+            }
+            m[i] * acc
+        });
+    }
+}

@@ -1,0 +1,96 @@
+//! Wall bending (seed eq. 2, F^b; physics.md 2.8): a signed dihedral angle on every interior mesh
+//! edge, harmonic in the angle,
+//!
+//!   E_b = k_b wrap(phi - phi_0)^2 / 2,   F_a = - k_b wrap(phi - phi_0) d phi / d x_a
+//!
+//! for the edge (j, k) shared by triangles (i, j, k) and (j, k, l); phi by the Blondel & Karplus
+//! (1996) convention with F = x_i - x_j, G = x_j - x_k, H = x_l - x_k, A = F x G, B = H x G,
+//! phi = atan2((B x A) . G / |G|, A . B). phi_0 = the initial angle (near +-pi on the sphere, so the
+//! difference is always wrapped into (-pi, pi]). k_b [N m/rad]; zero force on the initial mesh.
+
+use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use glam::DVec3;
+use std::f64::consts::{PI, TAU};
+
+pub struct WallBending {
+    pub k_b: f64,
+}
+
+/// The signed dihedral angle of (i, j, k, l) [rad].
+pub fn dihedral_angle(xi: DVec3, xj: DVec3, xk: DVec3, xl: DVec3) -> f64 {
+    let (f, g, h) = (xi - xj, xj - xk, xl - xk);
+    let (a, b) = (f.cross(g), h.cross(g));
+    let y = b.cross(a).dot(g) / g.length();
+    y.atan2(a.dot(b))
+}
+
+/// The angle and its gradient with respect to (x_i, x_j, x_k, x_l).
+pub fn dihedral_gradient(xi: DVec3, xj: DVec3, xk: DVec3, xl: DVec3) -> (f64, [DVec3; 4]) {
+    let (f, g, h) = (xi - xj, xj - xk, xl - xk);
+    let (a, b) = (f.cross(g), h.cross(g));
+    let (a2, b2) = (a.length_squared(), b.length_squared());
+    let gl = g.length();
+    let phi = (b.cross(a).dot(g) / gl).atan2(a.dot(b));
+    if a2 == 0.0 || b2 == 0.0 || gl == 0.0 {
+        return (phi, [DVec3::ZERO; 4]);
+    }
+    let di = -gl / a2 * a;
+    let dl = gl / b2 * b;
+    let fg = f.dot(g) / (a2 * gl) * a;
+    let hg = h.dot(g) / (b2 * gl) * b;
+    let dj = gl / a2 * a + fg - hg;
+    let dk = -gl / b2 * b - fg + hg;
+    (phi, [di, dj, dk, dl])
+}
+
+/// phi - phi_0 wrapped into (-pi, pi].
+#[inline]
+pub fn wrap_angle(d: f64) -> f64 {
+    let mut d = d % TAU;
+    if d > PI {
+        d -= TAU;
+    } else if d <= -PI {
+        d += TAU;
+    }
+    d
+}
+
+impl ForceTerm for WallBending {
+    fn name(&self) -> &'static str {
+        "wall_bending"
+    }
+    fn reads(&self) -> &'static [Field] {
+        &[Field::Position]
+    }
+    fn needs(&self) -> Needs {
+        Needs::default()
+    }
+    fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
+        let x = &ctx.state.wall.x;
+        let t = ctx.topo;
+        // Scatter over dihedrals in a fixed order: serial, and cheap next to the fluid pairs.
+        for (d, phi0) in t.dihedrals.iter().zip(&t.phi0) {
+            let p = d.map(|i| x[i as usize]);
+            let (phi, grad) = dihedral_gradient(p[0], p[1], p[2], p[3]);
+            let c = -self.k_b * wrap_angle(phi - phi0);
+            for (a, g) in d.iter().zip(grad) {
+                out.wall[*a as usize] += c * g;
+            }
+        }
+    }
+    fn energy(&self, ctx: &Ctx) -> Option<f64> {
+        let x = &ctx.state.wall.x;
+        let t = ctx.topo;
+        Some(
+            t.dihedrals
+                .iter()
+                .zip(&t.phi0)
+                .map(|(d, phi0)| {
+                    let p = d.map(|i| x[i as usize]);
+                    let w = wrap_angle(dihedral_angle(p[0], p[1], p[2], p[3]) - phi0);
+                    0.5 * self.k_b * w * w
+                })
+                .sum(),
+        )
+    }
+}

@@ -1,0 +1,82 @@
+//! Kick-drift-kick leapfrog (physics.md 2.14), one step of dt for wall and fluid alike:
+//!
+//!   v^{n+1/2} = v^n + dt/2 a^n;   x^{n+1} = x^n + dt v^{n+1/2}
+//!   mass transfer, smoothing-length update, neighbour-list check
+//!   forces at x^{n+1} with v* = v^{n+1/2} + dt/2 a^n in the velocity-dependent terms
+//!   v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}
+
+use crate::model::mass_transfer;
+use crate::model::smoothing;
+use crate::model::system::System;
+use rayon::prelude::*;
+
+impl System {
+    pub fn step(&mut self) {
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let s = &mut self.state;
+        kick_drift(
+            &mut s.wall.x,
+            &mut s.wall.v,
+            &mut s.wall.v_pred,
+            &s.wall.a,
+            dt,
+        );
+        kick_drift(
+            &mut s.fluid.x,
+            &mut s.fluid.v,
+            &mut s.fluid.v_pred,
+            &s.fluid.a,
+            dt,
+        );
+        for (c, flux) in self.flux.iter_mut().enumerate() {
+            if flux.on && flux.permeability > 0.0 {
+                let rate = mass_transfer::mass_rate(
+                    flux.rho0,
+                    flux.permeability,
+                    self.wall_area[c],
+                    flux.osmotic,
+                    self.mean_pressure[c],
+                );
+                let before = s.fluid_mass(c);
+                mass_transfer::distribute(&mut s.fluid, s.cells[c].fluid.clone(), rate * dt);
+                flux.transferred += s.fluid_mass(c) - before;
+            }
+        }
+        smoothing::update(&mut s.fluid, &s.cells, self.h0, self.h_update);
+        self.evaluate();
+        let s = &mut self.state;
+        for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
+            *v += half * *a;
+        }
+        s.fluid
+            .v
+            .par_iter_mut()
+            .zip(s.fluid.a.par_iter())
+            .with_min_len(512)
+            .for_each(|(v, a)| *v += half * *a);
+        s.t += dt;
+        s.step += 1;
+    }
+}
+
+/// v += dt/2 a; x += dt v; v_pred = v + dt/2 a.
+fn kick_drift(
+    x: &mut [glam::DVec3],
+    v: &mut [glam::DVec3],
+    v_pred: &mut [glam::DVec3],
+    a: &[glam::DVec3],
+    dt: f64,
+) {
+    let half = 0.5 * dt;
+    x.par_iter_mut()
+        .zip(v.par_iter_mut())
+        .zip(v_pred.par_iter_mut())
+        .zip(a.par_iter())
+        .with_min_len(512)
+        .for_each(|(((x, v), vp), a)| {
+            *v += half * *a;
+            *x += dt * *v;
+            *vp = *v + half * *a;
+        });
+}

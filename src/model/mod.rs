@@ -1,0 +1,24 @@
+//! The physics, no I/O: parameters, geometry, particle state, kernels, neighbour search, one file
+//! per force term, mass transfer, integrator, protocols, measurements, stability limits and
+//! monitors.
+
+pub mod derived;
+pub mod forces;
+pub mod geometry;
+pub mod inflation;
+pub mod integrator;
+pub mod kernel;
+pub mod limits;
+pub mod mass_transfer;
+pub mod measure;
+pub mod monitors;
+pub mod neighbours;
+pub mod params;
+pub mod rng;
+pub mod smoothing;
+pub mod sph;
+pub mod state;
+pub mod steady;
+pub mod system;
+pub mod topology;
+pub mod verlet;

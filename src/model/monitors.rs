@@ -1,0 +1,147 @@
+//! Stability monitors (physics.md 2.14; issue 2): each looks for one way a run goes wrong and,
+//! when it sees it, names it so the run ends `unstable` with the reason and the step.
+//!
+//! - `non_finite`: a position, velocity, density or pressure is NaN or infinite;
+//! - `kinetic_energy`: kinetic energy above a fraction of (1/2) M c_s^2 (the fluid moving at a
+//!   sizeable fraction of the sound speed is a blow-up, not physics at this scale);
+//! - `penetration`: a wall-fluid pair closer than a fraction of r_0 (the LJ wall is failing);
+//! - `escape`: a fluid particle outside its cell's wall (confirmed by the winding number).
+
+use crate::model::state::State;
+use crate::model::topology::WallTopology;
+use crate::model::verlet::Neighbourhood;
+use glam::DVec3;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Instability {
+    pub monitor: &'static str,
+    pub detail: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Thresholds {
+    /// Kinetic energy bound [J].
+    pub ke_max: f64,
+    /// Closest allowed wall-fluid distance [m].
+    pub min_wall_fluid: f64,
+}
+
+/// Runs every monitor; the first that fires is returned.
+pub fn check(
+    s: &State,
+    topo: &WallTopology,
+    nb: &Neighbourhood,
+    th: &Thresholds,
+) -> Option<Instability> {
+    non_finite(s)
+        .or_else(|| kinetic_energy(s, th.ke_max))
+        .or_else(|| penetration(s, nb, th.min_wall_fluid))
+        .or_else(|| escape(s, topo, nb))
+}
+
+pub fn non_finite(s: &State) -> Option<Instability> {
+    let bad_vec = |v: &[DVec3]| v.iter().position(|p| !p.is_finite());
+    let bad = |v: &[f64]| v.iter().position(|p| !p.is_finite());
+    let found = [
+        ("wall position", bad_vec(&s.wall.x)),
+        ("wall velocity", bad_vec(&s.wall.v)),
+        ("fluid position", bad_vec(&s.fluid.x)),
+        ("fluid velocity", bad_vec(&s.fluid.v)),
+        ("fluid density", bad(&s.fluid.rho)),
+        ("fluid pressure", bad(&s.fluid.p)),
+        ("fluid mass", bad(&s.fluid.m)),
+    ];
+    found.into_iter().find_map(|(what, i)| {
+        i.map(|i| Instability {
+            monitor: "non_finite",
+            detail: format!("{what} of particle {i} is not finite"),
+        })
+    })
+}
+
+pub fn kinetic_energy(s: &State, ke_max: f64) -> Option<Instability> {
+    let ke = s.kinetic_energy();
+    (ke > ke_max).then(|| Instability {
+        monitor: "kinetic_energy",
+        detail: format!("kinetic energy {ke:.3e} J above the bound {ke_max:.3e} J"),
+    })
+}
+
+pub fn penetration(s: &State, nb: &Neighbourhood, min_dist: f64) -> Option<Instability> {
+    let (xf, xw) = (&s.fluid.x, &s.wall.x);
+    let mut worst: Option<(f64, usize, usize)> = None;
+    for i in 0..xf.len() {
+        for &k in nb.fw.of(i) {
+            let r = (xf[i] - xw[k as usize]).length();
+            if r < min_dist && worst.is_none_or(|w| r < w.0) {
+                worst = Some((r, i, k as usize));
+            }
+        }
+    }
+    worst.map(|(r, i, k)| Instability {
+        monitor: "penetration",
+        detail: format!(
+            "fluid {i} and wall {k} are {:.3} um apart (bound {:.3} um)",
+            r * 1e6,
+            min_dist * 1e6
+        ),
+    })
+}
+
+/// Outward vertex normals (sum of adjacent triangle area vectors).
+pub fn vertex_normals(x: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3> {
+    let mut n = vec![DVec3::ZERO; x.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| x[i as usize]);
+        let av = (b - a).cross(c - a);
+        for &v in t {
+            n[v as usize] += av;
+        }
+    }
+    n
+}
+
+/// Winding number of the closed triangle mesh around `p` (1 inside, 0 outside), from the sum of
+/// solid angles (Van Oosterom & Strackee 1983).
+pub fn winding_number(p: DVec3, x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
+    let mut omega = 0.0;
+    for t in triangles {
+        let [a, b, c] = t.map(|i| x[i as usize] - p);
+        let (la, lb, lc) = (a.length(), b.length(), c.length());
+        let num = a.dot(b.cross(c));
+        let den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+        omega += 2.0 * num.atan2(den);
+    }
+    omega / (4.0 * std::f64::consts::PI)
+}
+
+pub fn escape(s: &State, topo: &WallTopology, nb: &Neighbourhood) -> Option<Instability> {
+    let (xf, xw) = (&s.fluid.x, &s.wall.x);
+    let normals = vertex_normals(xw, &topo.triangles);
+    for (c, cell) in s.cells.iter().enumerate() {
+        let tris = &topo.triangles[topo.cell_triangles[c].clone()];
+        let centre = xw[cell.wall.clone()].iter().copied().sum::<DVec3>() / cell.wall.len() as f64;
+        let r_in = xw[cell.wall.clone()]
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(f64::MAX, f64::min);
+        for i in cell.fluid.clone() {
+            let nearest = nb.fw.of(i).iter().map(|&k| k as usize).min_by(|&a, &b| {
+                (xf[i] - xw[a])
+                    .length_squared()
+                    .total_cmp(&(xf[i] - xw[b]).length_squared())
+            });
+            let suspicious = match nearest {
+                Some(k) => (xf[i] - xw[k]).dot(normals[k]) > 0.0,
+                None => (xf[i] - centre).length() > 0.9 * r_in,
+            };
+            if suspicious && winding_number(xf[i], xw, tris) < 0.5 {
+                return Some(Instability {
+                    monitor: "escape",
+                    detail: format!("fluid particle {i} is outside the wall of cell {c}"),
+                });
+            }
+        }
+    }
+    None
+}

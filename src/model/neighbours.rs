@@ -1,0 +1,194 @@
+//! Neighbour search: a uniform cell list (counting sort of particles into cubic cells) and Verlet
+//! lists built from it with a skin, rebuilt only once some particle has moved half the skin
+//! (physics.md 2.1). Lists are compressed rows, each particle's neighbours in ascending index
+//! order, so every sum over them runs in a fixed order whatever the thread count.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Particles sorted into cubic cells of side `cell`.
+#[derive(Clone, Debug)]
+pub struct CellGrid {
+    origin: DVec3,
+    inv_cell: f64,
+    dims: [usize; 3],
+    /// start[c]..start[c+1] indexes `items` for cell c
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl CellGrid {
+    pub fn build(points: &[DVec3], cell: f64) -> CellGrid {
+        assert!(cell > 0.0);
+        let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+        for p in points {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if points.is_empty() {
+            lo = DVec3::ZERO;
+            hi = DVec3::ZERO;
+        }
+        let inv_cell = 1.0 / cell;
+        let ext = (hi - lo) * inv_cell;
+        // Limit the grid so a blown-up particle cannot ask for an enormous allocation.
+        let dims = [ext.x, ext.y, ext.z].map(|e| (e.floor() as usize + 1).min(1024));
+        let mut grid = CellGrid {
+            origin: lo,
+            inv_cell,
+            dims,
+            start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            items: vec![0; points.len()],
+        };
+        let cells: Vec<usize> = points.iter().map(|p| grid.cell_of(*p)).collect();
+        for &c in &cells {
+            grid.start[c + 1] += 1;
+        }
+        for c in 0..grid.start.len() - 1 {
+            grid.start[c + 1] += grid.start[c];
+        }
+        let mut fill = grid.start.clone();
+        for (i, &c) in cells.iter().enumerate() {
+            grid.items[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        grid
+    }
+
+    fn coords(&self, p: DVec3) -> [usize; 3] {
+        let q = (p - self.origin) * self.inv_cell;
+        let mut c = [0usize; 3];
+        for (a, v) in [q.x, q.y, q.z].into_iter().enumerate() {
+            c[a] = if v.is_finite() && v > 0.0 {
+                (v as usize).min(self.dims[a] - 1)
+            } else {
+                0
+            };
+        }
+        c
+    }
+
+    fn cell_of(&self, p: DVec3) -> usize {
+        let [x, y, z] = self.coords(p);
+        (z * self.dims[1] + y) * self.dims[0] + x
+    }
+
+    /// Calls `f(j, r2)` for every point j with |points[j] - q|^2 < radius^2, in ascending j.
+    pub fn neighbours_of(&self, points: &[DVec3], q: DVec3, radius: f64, out: &mut Vec<u32>) {
+        out.clear();
+        let r2 = radius * radius;
+        let lo = self.coords(q - DVec3::splat(radius));
+        let hi = self.coords(q + DVec3::splat(radius));
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                let (a, b) = (self.start[row + lo[0]], self.start[row + hi[0] + 1]);
+                for &j in &self.items[a as usize..b as usize] {
+                    if (points[j as usize] - q).length_squared() < r2 {
+                        out.push(j);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+    }
+}
+
+/// Neighbour lists in compressed rows.
+#[derive(Clone, Debug, Default)]
+pub struct PairList {
+    pub offsets: Vec<u32>,
+    pub idx: Vec<u32>,
+}
+
+impl PairList {
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.idx[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    pub fn total(&self) -> usize {
+        self.idx.len()
+    }
+
+    /// Lists for `queries` against `points` within `radius`, keeping pairs that `keep(i, j)` allows.
+    pub fn build(
+        queries: &[DVec3],
+        points: &[DVec3],
+        radius: f64,
+        keep: impl Fn(usize, usize) -> bool + Sync,
+    ) -> PairList {
+        let grid = CellGrid::build(points, radius.max(1e-12));
+        let rows: Vec<Vec<u32>> = queries
+            .par_iter()
+            .enumerate()
+            .map_init(Vec::new, |buf, (i, q)| {
+                grid.neighbours_of(points, *q, radius, buf);
+                buf.iter()
+                    .copied()
+                    .filter(|&j| keep(i, j as usize))
+                    .collect()
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(rows.len() + 1);
+        offsets.push(0u32);
+        let mut idx = Vec::with_capacity(rows.iter().map(Vec::len).sum());
+        for r in rows {
+            idx.extend_from_slice(&r);
+            offsets.push(idx.len() as u32);
+        }
+        PairList { offsets, idx }
+    }
+
+    /// The transposed lists: for each of `n_points` points, the queries that list it.
+    pub fn transpose(&self, n_points: usize) -> PairList {
+        let mut offsets = vec![0u32; n_points + 1];
+        for &j in &self.idx {
+            offsets[j as usize + 1] += 1;
+        }
+        for k in 0..n_points {
+            offsets[k + 1] += offsets[k];
+        }
+        let mut fill = offsets.clone();
+        let mut idx = vec![0u32; self.idx.len()];
+        // queries visited in ascending order, so each transposed row is sorted
+        for i in 0..self.offsets.len() - 1 {
+            for &j in self.of(i) {
+                idx[fill[j as usize] as usize] = i as u32;
+                fill[j as usize] += 1;
+            }
+        }
+        PairList { offsets, idx }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::rng::SplitMix64;
+
+    #[test]
+    fn cell_list_finds_exactly_the_brute_force_pairs() {
+        let mut rng = SplitMix64::new(7);
+        let pts: Vec<DVec3> = (0..600)
+            .map(|_| DVec3::new(rng.uniform(), rng.uniform(), rng.uniform() * 0.3) * 1e-4)
+            .collect();
+        let radius = 1.3e-5;
+        let list = PairList::build(&pts, &pts, radius, |i, j| i != j);
+        for i in 0..pts.len() {
+            let brute: Vec<u32> = (0..pts.len())
+                .filter(|&j| j != i && (pts[i] - pts[j]).length() < radius)
+                .map(|j| j as u32)
+                .collect();
+            assert_eq!(list.of(i), brute.as_slice());
+        }
+        let t = list.transpose(pts.len());
+        for i in 0..pts.len() {
+            assert_eq!(
+                t.of(i),
+                list.of(i),
+                "symmetric lists transpose to themselves"
+            );
+        }
+    }
+}

@@ -1,0 +1,459 @@
+//! Model parameters: the apple cell of seed Table 1 (physics.md 4.1) and every [CHOICE] /
+//! critical switch of physics.md this model touches, each with its unit and documented default.
+//!
+//! One table (the `params!` invocation below) defines the struct field (unit in the name), the
+//! key used on the command line (`--key`) and in manifests, the unit shown in `--help`, the
+//! default and the doc line. Derived quantities (physics.md 4.2) live in [`crate::model::derived`]
+//! and are always computed from these, never typed in.
+
+use std::fmt;
+
+/// A value that can be read from and written to the text of a flag or manifest entry.
+pub trait ParamValue: Sized + Clone {
+    fn parse_value(s: &str) -> Result<Self, String>;
+    fn show(&self) -> String;
+    /// The values an enumerated parameter accepts (empty for numbers).
+    fn choices() -> &'static [&'static str] {
+        &[]
+    }
+}
+
+impl ParamValue for f64 {
+    fn parse_value(s: &str) -> Result<Self, String> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{s}` is not a number"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("`{s}` is not a finite number"))
+        }
+    }
+    fn show(&self) -> String {
+        format!("{self:e}")
+    }
+}
+
+impl ParamValue for usize {
+    fn parse_value(s: &str) -> Result<Self, String> {
+        s.trim()
+            .parse()
+            .map_err(|_| format!("`{s}` is not a non-negative integer"))
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl ParamValue for u64 {
+    fn parse_value(s: &str) -> Result<Self, String> {
+        s.trim()
+            .parse()
+            .map_err(|_| format!("`{s}` is not a non-negative integer"))
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl ParamValue for bool {
+    fn parse_value(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "true" | "on" | "1" => Ok(true),
+            "false" | "off" | "0" => Ok(false),
+            _ => Err(format!("`{s}` is not a boolean (true/false)")),
+        }
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+    fn choices() -> &'static [&'static str] {
+        &["true", "false"]
+    }
+}
+
+/// Defines a string-valued enum parameter: `choice_enum!(Name { Variant = "text", ... })`.
+macro_rules! choice_enum {
+    ($(#[$meta:meta])* $name:ident { $($(#[$vmeta:meta])* $variant:ident = $text:literal),+ $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum $name { $($(#[$vmeta])* $variant),+ }
+        impl ParamValue for $name {
+            fn parse_value(s: &str) -> Result<Self, String> {
+                match s.trim() {
+                    $($text => Ok($name::$variant),)+
+                    other => Err(format!(
+                        "`{other}` is not one of: {}",
+                        [$($text),+].join(", ")
+                    )),
+                }
+            }
+            fn show(&self) -> String {
+                match self { $($name::$variant => $text.to_string()),+ }
+            }
+            fn choices() -> &'static [&'static str] {
+                &[$($text),+]
+            }
+        }
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(&self.show())
+            }
+        }
+    };
+}
+
+choice_enum!(
+    /// SPH kernel (physics.md 2.1).
+    KernelKind {
+        /// Cubic B-spline, alpha = 1/(pi h^3), support 2h.
+        CubicSpline = "cubic_spline",
+        /// Wendland C2, alpha = 21/(16 pi h^3), support 2h.
+        Wendland = "wendland",
+    }
+);
+
+choice_enum!(
+    /// How the EOS reference density is set (physics.md 2.3, critical for the MCE).
+    Rho0Mode {
+        /// rho_0 = the density implied by the initial fluid mass in the 75 um sphere (1000 kg/m^3).
+        Nominal = "nominal",
+        /// rho_0 = mass-weighted mean summation density after the flux-off relaxation (physics.md 0.5 item 2).
+        Calibrated = "calibrated",
+        /// rho_0,i = each particle's own density after the relaxation (hides the boundary deficit).
+        PerParticle = "per_particle",
+    }
+);
+
+choice_enum!(
+    /// Wall spring constant from G and t (physics.md 2.6, critical).
+    SpringModel {
+        /// Option A: triangular network, k_s = 4 G t / sqrt(3).
+        Triangular = "triangular",
+        /// Option B: k_s = G t.
+        Shear = "shear",
+        /// Option C: k_s = E t with E = 2G(1 + 1/3).
+        Young = "young",
+    }
+);
+
+choice_enum!(
+    /// Pairwise wall damping form (physics.md 2.7).
+    DampingModel {
+        /// F_k = -gamma sum_j (v_k - v_j).
+        Full = "full",
+        /// F_k = -gamma sum_j ((v_k - v_j) . e_kj) e_kj.
+        AlongBond = "along_bond",
+    }
+);
+
+choice_enum!(
+    /// Reading of the wall contraction term (physics.md 2.9).
+    WcModel {
+        /// WC-1: rest lengths shrink by beta_wc (1 - X/X0) (capped at 0.8).
+        RestLength = "rest_length",
+        /// WC-3: inward pressure k_wc (1 - X/X0) on each wall particle's area.
+        NormalPressure = "normal_pressure",
+    }
+);
+
+choice_enum!(
+    /// Smoothing-length evolution (physics.md 2.13, 0.6 item 7).
+    HUpdate {
+        /// h stays at h_0 (what the prototype's sensitivity studies used, physics.md 0.8).
+        Off = "off",
+        /// h_i = h_0 ((m_i/rho_i) / (m_i0/rho_i0))^(1/3) per particle.
+        PerParticle = "per_particle",
+        /// One h per cell from the mean particle volume.
+        Uniform = "uniform",
+    }
+);
+
+/// Metadata of one parameter, for `--help`, manifests and provenance.
+#[derive(Clone, Copy, Debug)]
+pub struct ParamInfo {
+    /// Key on the command line (`--key`) and in manifests (with `-` as `_`).
+    pub key: &'static str,
+    pub unit: &'static str,
+    pub doc: &'static str,
+    /// Accepted values of an enumerated parameter (empty for numbers).
+    pub choices: &'static [&'static str],
+}
+
+macro_rules! params {
+    ($($(#[doc = $doc:literal])+ $field:ident : $ty:ty = $default:expr, $key:literal, $unit:literal;)+) => {
+        /// Every model parameter. Field names carry the unit; see [`Params::INFO`] for the keys.
+        #[derive(Clone, Debug, PartialEq, serde::Serialize)]
+        pub struct Params {
+            $($(#[doc = $doc])+ pub $field: $ty,)+
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { $($field: $default,)+ }
+            }
+        }
+
+        impl Params {
+            /// Key, unit and doc of every parameter, in declaration order.
+            pub fn info() -> Vec<ParamInfo> {
+                vec![$(ParamInfo {
+                    key: $key,
+                    unit: $unit,
+                    doc: concat!($($doc),+),
+                    choices: <$ty as ParamValue>::choices(),
+                },)+]
+            }
+
+            /// Set the parameter named `key` (`-` or `_` separated) from text.
+            pub fn set(&mut self, key: &str, value: &str) -> Result<(), String> {
+                let norm = key.replace('_', "-");
+                $(if norm == $key {
+                    self.$field = <$ty as ParamValue>::parse_value(value)
+                        .map_err(|e| format!("parameter `{}`: {e}", $key))?;
+                    return Ok(());
+                })+
+                Err(format!("unknown parameter `{key}`"))
+            }
+
+            /// The value of the parameter named `key` as text.
+            pub fn get(&self, key: &str) -> Option<String> {
+                let norm = key.replace('_', "-");
+                $(if norm == $key {
+                    return Some(self.$field.show());
+                })+
+                None
+            }
+
+            /// Every (key, value) pair in declaration order, values as text.
+            pub fn entries(&self) -> Vec<(&'static str, String)> {
+                vec![$(($key, self.$field.show()),)+]
+            }
+        }
+    };
+}
+
+params! {
+    // ---- geometry and resolution --------------------------------------------------------
+    /// Initial cell radius R0 [SEED Table 1].
+    cell_radius_m: f64 = 75e-6, "cell-radius", "m";
+    /// Number of wall (CG) particles N_w [SEED Table 1].
+    n_wall: usize = 2067, "n-wall", "-";
+    /// Number of fluid (SPH) particles N_f [SEED Table 1] (0: the wall alone).
+    n_fluid: usize = 3082, "n-fluid", "-";
+    /// Seed of the deterministic jitter in the fluid placement.
+    seed: u64 = 1, "seed", "-";
+
+    // ---- material: apple, seed Table 1 ----------------------------------------------------
+    /// Cell wall shear modulus G [SEED Table 1].
+    shear_modulus_pa: f64 = 18e6, "shear-modulus", "Pa";
+    /// Initial cell wall thickness t [SEED Table 1].
+    wall_thickness_m: f64 = 6e-6, "wall-thickness", "m";
+    /// Initial cell fluid mass [SEED Table 1].
+    fluid_mass_kg: f64 = 1.767e-9, "fluid-mass", "kg";
+    /// Cell wall mass (the dry solid) [SEED Table 1].
+    wall_mass_kg: f64 = 1.767e-10, "wall-mass", "kg";
+    /// Wall damping coefficient gamma (the seed's "damping ratio") [SEED Table 1].
+    damping_n_s_per_m: f64 = 5e-6, "damping", "N s/m";
+    /// Cell fluid viscosity mu [SEED Table 1].
+    viscosity_pa_s: f64 = 0.1, "viscosity", "Pa s";
+    /// Initial SPH smoothing length h_0 [SEED Table 1].
+    smoothing_length_m: f64 = 6.8e-6, "smoothing-length", "m";
+    /// Turgor pressure of the fresh cell P_T [SEED Table 1].
+    turgor_pa: f64 = 200e3, "turgor", "Pa";
+    /// Osmotic pressure pi that drives inflation (the seed: -pi = -P_T) [SEED Table 1].
+    osmotic_pa: f64 = 200e3, "osmotic-pressure", "Pa";
+    /// Wall permeability L_p in dM/dt = rho_0 L_p A (pi - P) [SEED Table 1; units physics.md 2.11].
+    permeability_m_per_pa_s: f64 = 2.5e-6, "permeability", "m/(Pa s)";
+    /// Cell fluid compression modulus K of P = K (rho/rho_0 - 1) [SEED Table 1].
+    compression_modulus_pa: f64 = 20e6, "compression-modulus", "Pa";
+    /// Wall-fluid LJ attraction strength f_0^a (printed N/m; N m in this force law, physics.md 2.5) [SEED Table 1].
+    lj_attraction_n_m: f64 = 1e-11, "lj-attraction", "N m";
+    /// Wall-fluid LJ repulsion strength f_0^r (printed N/m; N m in this force law) [SEED Table 1].
+    lj_repulsion_n_m: f64 = 5e-12, "lj-repulsion", "N m";
+    /// Wall bending stiffness k_b of E = k_b (phi - phi_0)^2 / 2 per mesh edge [SEED Table 1].
+    bending_n_m_per_rad: f64 = 1e-10, "bending-stiffness", "N m/rad";
+    /// Wall contraction coefficient k_wc, used by the normal-pressure reading (physics.md 2.9) [SEED Table 1].
+    contraction_coefficient_pa: f64 = 1e4, "contraction-coefficient", "Pa";
+
+    // ---- choices of physics.md ------------------------------------------------------------
+    /// SPH kernel: cubic_spline (default, physics.md 2.1) or wendland.
+    kernel: KernelKind = KernelKind::CubicSpline, "kernel", "-";
+    /// EOS reference density: calibrated after the relaxation (default), nominal or per_particle (physics.md 2.3).
+    rho0_mode: Rho0Mode = Rho0Mode::Calibrated, "rho0-mode", "-";
+    /// Spring constant from G and t: triangular (A, default), shear (B) or young (C) (physics.md 2.6).
+    spring_model: SpringModel = SpringModel::Triangular, "spring-model", "-";
+    /// Damping form: full relative velocity (default) or along_bond (physics.md 2.7).
+    damping_model: DampingModel = DampingModel::Full, "damping-model", "-";
+    /// Wall contraction reading: rest_length (WC-1, default) or normal_pressure (WC-3) (physics.md 2.9).
+    wc_model: WcModel = WcModel::RestLength, "wc-model", "-";
+    /// Contraction strain per unit of moisture lost, beta_wc in eps = beta (1 - X/X0) (physics.md 0.6 item 2).
+    wc_beta: f64 = 0.4, "wc-beta", "-";
+    /// First (repulsive) LJ exponent n1 (physics.md 2.5).
+    lj_n1: usize = 12, "lj-n1", "-";
+    /// Second (attractive) LJ exponent n2 (physics.md 2.5).
+    lj_n2: usize = 6, "lj-n2", "-";
+    /// Wall-fluid LJ r_0 as a multiple of the measured mean wall-bond length (physics.md 0.5 item 1).
+    wall_fluid_r0_edges: f64 = 1.0, "wall-fluid-r0", "mean edges";
+    /// Wall-fluid attraction cut-off as a multiple of r_0 (physics.md 2.5).
+    attraction_cutoff_r0: f64 = 2.0, "attraction-cutoff", "r_0";
+    /// Smoothing-length update: off (default, physics.md 0.8), per_particle or uniform (physics.md 2.13).
+    h_update: HUpdate = HUpdate::Off, "h-update", "-";
+    /// Viscosity singularity guard eta^2 as a fraction of h_ij^2 (physics.md 2.4).
+    viscosity_eta2: f64 = 0.01, "viscosity-eta2", "h^2";
+    /// Switch off the SPH pressure term (ablation).
+    term_pressure: bool = true, "term-pressure", "-";
+    /// Switch off the SPH viscosity term (ablation).
+    term_viscosity: bool = true, "term-viscosity", "-";
+    /// Switch off the wall-fluid LJ repulsion (ablation).
+    term_repulsion: bool = true, "term-repulsion", "-";
+    /// Switch off the wall-fluid LJ attraction (ablation).
+    term_attraction: bool = true, "term-attraction", "-";
+    /// Switch off the wall damping (ablation).
+    term_damping: bool = true, "term-damping", "-";
+    /// Switch off the wall bending (ablation WB).
+    term_bending: bool = true, "term-bending", "-";
+    /// Switch off the wall contraction (ablation WC).
+    term_contraction: bool = true, "term-contraction", "-";
+
+    // ---- time integration and protocol -----------------------------------------------------
+    /// Time step of the kick-drift-kick leapfrog (physics.md 2.14, 0.5 item 3).
+    dt_s: f64 = 1e-9, "dt", "s";
+    /// Flux-off relaxation before inflation, after which rho_0 is calibrated (physics.md 0.5 item 2).
+    relax_time_s: f64 = 5e-6, "relax-time", "s";
+    /// Longest inflation before the run stops without reaching steady state (physics.md 2.15).
+    max_time_s: f64 = 100e-6, "max-time", "s";
+    /// Shortest inflation: steady state is not tested before this (after the relaxation).
+    min_time_s: f64 = 10e-6, "min-time", "s";
+    /// Sliding window of the steady-state test (physics.md 2.15).
+    steady_window_s: f64 = 2e-6, "steady-window", "s";
+    /// Largest relative drift per microsecond of volume and radius of gyration at steady state (physics.md 0.6 item 8).
+    steady_drift_per_us: f64 = 1e-4, "steady-drift", "1/us";
+    /// Largest |P - pi| / pi of the window-mean pressure at steady state (physics.md 2.15 item 3).
+    steady_pressure_tol: f64 = 5e-3, "steady-pressure-tol", "-";
+    /// Steps between samples of the time series (and of the steady-state test).
+    sample_every: usize = 100, "sample-every", "steps";
+    /// Fraction of fluid particles, outermost first, whose mean radius is the fluid boundary R_f (physics.md 0.5 item 5).
+    boundary_fraction: f64 = 0.1, "boundary-fraction", "-";
+    /// Silhouette raster resolution in pixels per projected radius (physics.md 3.1: pixel <= R/200).
+    silhouette_pixels: usize = 200, "silhouette-pixels", "px/R";
+    /// Neighbour-list skin as a multiple of h_0: lists are rebuilt once a particle moves half of it.
+    neighbour_skin_h: f64 = 0.1, "neighbour-skin", "h_0";
+
+    // ---- stability monitors (physics.md 2.14; issue: end a run as unstable) ------------------
+    /// Steps between monitor checks.
+    monitor_every: usize = 100, "monitor-every", "steps";
+    /// Unstable when kinetic energy exceeds this fraction of (1/2) M c_s^2.
+    ke_blowup_fraction: f64 = 1e-2, "ke-blowup", "-";
+    /// Unstable when a wall-fluid pair comes closer than this fraction of r_0.
+    penetration_fraction: f64 = 0.5, "penetration-fraction", "r_0";
+}
+
+impl Params {
+    /// Cross-field rules: every problem, not just the first.
+    pub fn validate(&self) -> Vec<String> {
+        let mut errs = Vec::new();
+        let mut positive = |key: &str, v: f64| {
+            if v <= 0.0 {
+                errs.push(format!("parameter `{key}` must be > 0 (got {v:e})"));
+            }
+        };
+        positive("cell-radius", self.cell_radius_m);
+        positive("shear-modulus", self.shear_modulus_pa);
+        positive("wall-thickness", self.wall_thickness_m);
+        positive("fluid-mass", self.fluid_mass_kg);
+        positive("wall-mass", self.wall_mass_kg);
+        positive("smoothing-length", self.smoothing_length_m);
+        positive("compression-modulus", self.compression_modulus_pa);
+        positive("dt", self.dt_s);
+        positive("wall-fluid-r0", self.wall_fluid_r0_edges);
+        positive("steady-window", self.steady_window_s);
+        positive("max-time", self.max_time_s);
+        positive("neighbour-skin", self.neighbour_skin_h);
+        let mut nonneg = |key: &str, v: f64| {
+            if v < 0.0 {
+                errs.push(format!("parameter `{key}` must be >= 0 (got {v:e})"));
+            }
+        };
+        nonneg("damping", self.damping_n_s_per_m);
+        nonneg("viscosity", self.viscosity_pa_s);
+        nonneg("permeability", self.permeability_m_per_pa_s);
+        nonneg("lj-attraction", self.lj_attraction_n_m);
+        nonneg("lj-repulsion", self.lj_repulsion_n_m);
+        nonneg("bending-stiffness", self.bending_n_m_per_rad);
+        nonneg("relax-time", self.relax_time_s);
+        nonneg("min-time", self.min_time_s);
+        if self.n_wall < 12 {
+            errs.push(format!(
+                "parameter `n-wall` must be >= 12 (got {})",
+                self.n_wall
+            ));
+        }
+        if self.lj_n1 <= self.lj_n2 || self.lj_n2 == 0 {
+            errs.push(format!(
+                "parameters `lj-n1` > `lj-n2` > 0 required (got {}, {})",
+                self.lj_n1, self.lj_n2
+            ));
+        }
+        if self.attraction_cutoff_r0 < 1.0 {
+            errs.push("parameter `attraction-cutoff` must be >= 1 (a multiple of r_0)".to_string());
+        }
+        if !(0.0..1.0).contains(&self.boundary_fraction) || self.boundary_fraction == 0.0 {
+            errs.push("parameter `boundary-fraction` must be in (0, 1)".to_string());
+        }
+        if self.sample_every == 0 || self.monitor_every == 0 {
+            errs.push("parameters `sample-every` and `monitor-every` must be >= 1".to_string());
+        }
+        if self.silhouette_pixels < 10 {
+            errs.push("parameter `silhouette-pixels` must be >= 10".to_string());
+        }
+        errs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_round_trips_through_text() {
+        let p = Params::default();
+        for (key, value) in p.entries() {
+            let mut q = Params::default();
+            q.set(key, &value).unwrap();
+            assert_eq!(q.get(key).unwrap(), value, "{key}");
+        }
+        assert_eq!(p.entries().len(), Params::info().len());
+    }
+
+    #[test]
+    fn set_rejects_unknown_keys_and_bad_values() {
+        let mut p = Params::default();
+        assert!(p.set("no-such", "1").is_err());
+        assert!(p.set("permeability", "fast").is_err());
+        assert!(
+            p.set("kernel", "gaussian")
+                .unwrap_err()
+                .contains("cubic_spline")
+        );
+        p.set("permeability", "2.5e-4").unwrap();
+        assert_eq!(p.permeability_m_per_pa_s, 2.5e-4);
+        p.set("n_wall", "500").unwrap();
+        assert_eq!(p.n_wall, 500);
+    }
+
+    #[test]
+    fn validate_reports_every_problem() {
+        let p = Params {
+            dt_s: -1.0,
+            n_wall: 3,
+            lj_n1: 4,
+            lj_n2: 6,
+            ..Params::default()
+        };
+        assert_eq!(p.validate().len(), 3);
+        assert!(Params::default().validate().is_empty());
+    }
+}

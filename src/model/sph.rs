@@ -1,0 +1,57 @@
+//! SPH density and equation of state (physics.md 2.2, 2.3).
+//!
+//!   rho_i = sum_j m_j W(r_ij, h_ij)   over fluid of the same cell, j = i included   [kg/m^3]
+//!   P_i   = K (rho_i / rho_0,i - 1)                                                  [Pa]
+//!
+//! Summation density (not continuity) because particle masses change with mass transfer.
+
+use crate::model::kernel::Kernel;
+use crate::model::state::FluidState;
+use crate::model::verlet::Neighbourhood;
+use rayon::prelude::*;
+
+/// Summation density of every fluid particle.
+pub fn density(f: &FluidState, nb: &Neighbourhood, kernel: Kernel) -> Vec<f64> {
+    let mut rho = vec![0.0; f.x.len()];
+    density_into(f, nb, kernel, &mut rho);
+    rho
+}
+
+pub fn density_into(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
+    let (x, m, h) = (&f.x, &f.m, &f.h);
+    rho.par_iter_mut()
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, out)| {
+            let mut s = m[i] * kernel.w(0.0, h[i]);
+            for &j in nb.ff.of(i) {
+                let j = j as usize;
+                let inv_h = 2.0 / (h[i] + h[j]);
+                let r2 = (x[i] - x[j]).length_squared();
+                if r2 * inv_h * inv_h < 4.0 {
+                    s += m[j] * kernel.w_inv(r2.sqrt(), inv_h);
+                }
+            }
+            *out = s;
+        });
+}
+
+/// Linear EOS P = K (rho / rho_0 - 1).
+pub fn pressure_into(f: &mut FluidState, k: f64) {
+    let FluidState { rho, rho0, p, .. } = f;
+    p.par_iter_mut()
+        .zip(rho.par_iter())
+        .zip(rho0.par_iter())
+        .with_min_len(256)
+        .for_each(|((p, rho), rho0)| *p = k * (rho / rho0 - 1.0));
+}
+
+/// Mass-weighted mean pressure of the fluid particles in `range` [Pa].
+pub fn mean_pressure(f: &FluidState, range: std::ops::Range<usize>) -> f64 {
+    let (mut pm, mut m) = (0.0, 0.0);
+    for i in range {
+        pm += f.p[i] * f.m[i];
+        m += f.m[i];
+    }
+    if m > 0.0 { pm / m } else { 0.0 }
+}

@@ -1,0 +1,84 @@
+//! Particle state as structure-of-arrays: wall (CG) particles and fluid (SPH) particles, each
+//! with the cell they belong to. Positions, velocities and accelerations are glam `DVec3`.
+
+use glam::DVec3;
+use std::ops::Range;
+
+/// Wall particles of every cell.
+#[derive(Clone, Debug, Default)]
+pub struct WallState {
+    pub x: Vec<DVec3>,
+    pub v: Vec<DVec3>,
+    /// Velocity predicted at the force evaluation, v^{n+1/2} + dt/2 a^n (physics.md 2.14).
+    pub v_pred: Vec<DVec3>,
+    pub a: Vec<DVec3>,
+    /// Mass of one wall particle (uniform: M_wall / N_w) [kg].
+    pub mass: f64,
+    pub cell: Vec<u32>,
+}
+
+/// Fluid particles of every cell.
+#[derive(Clone, Debug, Default)]
+pub struct FluidState {
+    pub x: Vec<DVec3>,
+    pub v: Vec<DVec3>,
+    pub v_pred: Vec<DVec3>,
+    pub a: Vec<DVec3>,
+    /// Particle mass [kg]; changes with mass transfer.
+    pub m: Vec<f64>,
+    /// Summation density [kg/m^3].
+    pub rho: Vec<f64>,
+    /// EOS pressure [Pa].
+    pub p: Vec<f64>,
+    /// Smoothing length [m].
+    pub h: Vec<f64>,
+    /// EOS reference density of each particle [kg/m^3].
+    pub rho0: Vec<f64>,
+    /// Particle volume m/rho when h was h_0, for the h update [m^3].
+    pub vol0: Vec<f64>,
+    pub cell: Vec<u32>,
+}
+
+/// Index ranges of one cell's particles.
+#[derive(Clone, Debug)]
+pub struct CellRange {
+    pub wall: Range<usize>,
+    pub fluid: Range<usize>,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct State {
+    /// Simulated time [s].
+    pub t: f64,
+    pub step: u64,
+    pub wall: WallState,
+    pub fluid: FluidState,
+    pub cells: Vec<CellRange>,
+}
+
+impl State {
+    pub fn n_wall(&self) -> usize {
+        self.wall.x.len()
+    }
+    pub fn n_fluid(&self) -> usize {
+        self.fluid.x.len()
+    }
+
+    /// Total kinetic energy [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        let w: f64 = self.wall.v.iter().map(|v| v.length_squared()).sum::<f64>() * self.wall.mass;
+        let f: f64 = self
+            .fluid
+            .v
+            .iter()
+            .zip(&self.fluid.m)
+            .map(|(v, m)| m * v.length_squared())
+            .sum();
+        0.5 * (w + f)
+    }
+
+    /// Fluid mass of one cell [kg].
+    pub fn fluid_mass(&self, cell: usize) -> f64 {
+        self.fluid.m[self.cells[cell].fluid.clone()].iter().sum()
+    }
+}

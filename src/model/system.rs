@@ -1,0 +1,133 @@
+//! A system ready to integrate: particle state, wall topology, neighbour lists, the force terms
+//! a scene chose, and the per-cell mass-transfer settings. The integrator (integrator.rs) steps
+//! it; protocols (inflation.rs) drive it; measurements read it.
+
+use crate::model::forces::{Ctx, ForceTerm, Forces};
+use crate::model::kernel::Kernel;
+use crate::model::measure;
+use crate::model::params::HUpdate;
+use crate::model::sph;
+use crate::model::state::State;
+use crate::model::topology::WallTopology;
+use crate::model::verlet::Neighbourhood;
+
+/// Mass transfer of one cell (physics.md 2.11).
+#[derive(Clone, Debug)]
+pub struct CellFlux {
+    /// Whether water crosses the wall now (off during the relaxation).
+    pub on: bool,
+    /// L_p [m/(Pa s)].
+    pub permeability: f64,
+    /// Osmotic pressure pi [Pa].
+    pub osmotic: f64,
+    /// Reference density of the flux law [kg/m^3] (the calibrated rho_0).
+    pub rho0: f64,
+    /// Mass that has crossed the wall so far [kg] (bookkeeping: M(t) = M(0) + transferred).
+    pub transferred: f64,
+}
+
+pub struct System {
+    pub state: State,
+    pub topo: WallTopology,
+    pub nb: Neighbourhood,
+    pub terms: Vec<Box<dyn ForceTerm>>,
+    pub forces: Forces,
+    pub kernel: Kernel,
+    /// Dryness state that drives the wall contraction.
+    pub x_over_x0: f64,
+    pub dt: f64,
+    pub compression_modulus: f64,
+    pub h0: f64,
+    pub h_update: HUpdate,
+    pub flux: Vec<CellFlux>,
+    /// Per cell, from the last force evaluation: mass-weighted mean pressure [Pa] and wall area [m^2].
+    pub mean_pressure: Vec<f64>,
+    pub wall_area: Vec<f64>,
+    /// Spring constant k_s [N/m] (for the hoop force).
+    pub spring_constant: f64,
+    /// beta_wc of the rest-length contraction, 0 when the scene has none (for the hoop force).
+    pub rest_length_beta: f64,
+    /// Wall-fluid LJ r_0 [m].
+    pub r0_wall_fluid: f64,
+}
+
+impl System {
+    pub fn ctx(&self) -> Ctx<'_> {
+        Ctx {
+            state: &self.state,
+            topo: &self.topo,
+            nb: &self.nb,
+            kernel: self.kernel,
+            x_over_x0: self.x_over_x0,
+        }
+    }
+
+    /// Density, pressure, all forces and the accelerations at the current positions (using the
+    /// predicted velocities already in `v_pred`).
+    pub fn evaluate(&mut self) {
+        self.nb.update(&self.state, Kernel::SUPPORT);
+        if self.nb.want_ff || !self.state.fluid.x.is_empty() {
+            let mut rho = std::mem::take(&mut self.state.fluid.rho);
+            sph::density_into(&self.state.fluid, &self.nb, self.kernel, &mut rho);
+            self.state.fluid.rho = rho;
+            sph::pressure_into(&mut self.state.fluid, self.compression_modulus);
+        }
+        let mut forces = std::mem::take(&mut self.forces);
+        forces.clear();
+        {
+            let ctx = self.ctx();
+            for term in &self.terms {
+                term.add_forces(&ctx, &mut forces);
+            }
+        }
+        let s = &mut self.state;
+        let inv_mw = 1.0 / s.wall.mass;
+        for (a, f) in s.wall.a.iter_mut().zip(&forces.wall) {
+            *a = *f * inv_mw;
+        }
+        for ((a, f), m) in s.fluid.a.iter_mut().zip(&forces.fluid).zip(&s.fluid.m) {
+            *a = *f / *m;
+        }
+        self.forces = forces;
+        for c in 0..s.cells.len() {
+            self.mean_pressure[c] = sph::mean_pressure(&s.fluid, s.cells[c].fluid.clone());
+            let tris = &self.topo.triangles[self.topo.cell_triangles[c].clone()];
+            self.wall_area[c] = measure::surface_area(&s.wall.x, tris);
+        }
+    }
+
+    /// Current rest length of every bond: l0 (1 - min(0.8, beta (1 - X/X0) xi)) [m].
+    pub fn rest_lengths(&self) -> Vec<f64> {
+        let e = self.rest_length_beta * (1.0 - self.x_over_x0);
+        self.topo
+            .l0
+            .iter()
+            .zip(&self.topo.wc_xi)
+            .map(|(l, xi)| l * (1.0 - (e * xi).clamp(0.0, 0.8)))
+            .collect()
+    }
+
+    /// Total potential energy of the conservative terms [J].
+    pub fn potential_energy(&self) -> f64 {
+        let ctx = self.ctx();
+        self.terms.iter().filter_map(|t| t.energy(&ctx)).sum()
+    }
+
+    /// Number of fluid-fluid pairs within the current support (for pair-rate figures).
+    pub fn fluid_pairs_in_support(&self) -> usize {
+        let f = &self.state.fluid;
+        (0..f.x.len())
+            .map(|i| {
+                self.nb
+                    .ff
+                    .of(i)
+                    .iter()
+                    .filter(|&&j| {
+                        let j = j as usize;
+                        (f.x[i] - f.x[j]).length() < Kernel::SUPPORT * 0.5 * (f.h[i] + f.h[j])
+                    })
+                    .count()
+            })
+            .sum()
+    }
+}

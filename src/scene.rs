@@ -1,0 +1,302 @@
+//! What a run simulates: the cells and their layout, and the force terms they need. A term a
+//! scene does not need is not constructed, and the neighbour pairs it would use are not searched.
+//! Before step 0 the scene checks that every field a term reads is one the system provides.
+
+use crate::model::derived::Derived;
+use crate::model::forces::lj_attraction::LjAttraction;
+use crate::model::forces::lj_form::LjForm;
+use crate::model::forces::lj_repulsion::LjRepulsion;
+use crate::model::forces::sph_pressure::SphPressure;
+use crate::model::forces::sph_viscosity::SphViscosity;
+use crate::model::forces::wall_bending::WallBending;
+use crate::model::forces::wall_contraction::WallContraction;
+use crate::model::forces::wall_damping::WallDamping;
+use crate::model::forces::wall_spring::WallSpring;
+use crate::model::forces::{Field, ForceTerm, Forces};
+use crate::model::geometry::{Mesh, fluid_shells};
+use crate::model::inflation::InflationConfig;
+use crate::model::kernel::Kernel;
+use crate::model::limits::{LimitInputs, Limits};
+use crate::model::monitors::Thresholds;
+use crate::model::params::{Params, WcModel};
+use crate::model::sph;
+use crate::model::state::{CellRange, FluidState, State, WallState};
+use crate::model::system::{CellFlux, System};
+use crate::model::topology::WallTopology;
+use crate::model::verlet::Neighbourhood;
+use glam::DVec3;
+
+/// A built scene: the system plus what was learnt while building it.
+pub struct Built {
+    pub system: System,
+    pub derived: Derived,
+    pub limits: Limits,
+    /// Measured mean wall-bond length [m].
+    pub mean_edge_m: f64,
+    /// Wall-fluid r_0 [m] and attraction cut-off [m].
+    pub r0_m: f64,
+    pub rc_m: f64,
+    pub max_circumradius_m: f64,
+    /// Set-up warnings (time step near a limit, r_0 too small for the mesh holes).
+    pub warnings: Vec<String>,
+}
+
+/// The force terms the parameters switch on, each with its constants.
+pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm>> {
+    let mut t: Vec<Box<dyn ForceTerm>> = Vec::new();
+    let (n1, n2) = (p.lj_n1 as i32, p.lj_n2 as i32);
+    if p.term_pressure {
+        t.push(Box::new(SphPressure));
+    }
+    if p.term_viscosity && p.viscosity_pa_s > 0.0 {
+        t.push(Box::new(SphViscosity {
+            mu: p.viscosity_pa_s,
+            eta2: p.viscosity_eta2,
+        }));
+    }
+    if p.term_repulsion && p.lj_repulsion_n_m > 0.0 {
+        t.push(Box::new(LjRepulsion {
+            form: LjForm {
+                f0: p.lj_repulsion_n_m,
+                r0,
+                n1,
+                n2,
+            },
+        }));
+    }
+    if p.term_attraction && p.lj_attraction_n_m > 0.0 {
+        t.push(Box::new(LjAttraction {
+            form: LjForm {
+                f0: p.lj_attraction_n_m,
+                r0,
+                n1,
+                n2,
+            },
+            rc,
+        }));
+    }
+    t.push(Box::new(WallSpring {
+        k_s: d.spring_constant_n_per_m,
+    }));
+    if p.term_damping && p.damping_n_s_per_m > 0.0 {
+        t.push(Box::new(WallDamping {
+            gamma: p.damping_n_s_per_m,
+            model: p.damping_model,
+        }));
+    }
+    if p.term_bending && p.bending_n_m_per_rad > 0.0 {
+        t.push(Box::new(WallBending {
+            k_b: p.bending_n_m_per_rad,
+        }));
+    }
+    let wc_on = match p.wc_model {
+        WcModel::RestLength => p.wc_beta > 0.0,
+        WcModel::NormalPressure => p.contraction_coefficient_pa > 0.0,
+    };
+    if p.term_contraction && wc_on {
+        t.push(Box::new(WallContraction {
+            model: p.wc_model,
+            k_s: d.spring_constant_n_per_m,
+            beta: p.wc_beta,
+            k_wc: p.contraction_coefficient_pa,
+        }));
+    }
+    t
+}
+
+/// One cell at the origin: the paper's single-cell scene.
+pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
+    let errs = p.validate();
+    if !errs.is_empty() {
+        return Err(errs);
+    }
+    let d = Derived::new(p);
+    let mesh = Mesh::fibonacci_sphere(p.n_wall, p.cell_radius_m);
+    let mean_edge = mesh.mean_edge();
+    let r0 = p.wall_fluid_r0_edges * mean_edge;
+    let rc = p.attraction_cutoff_r0 * r0;
+    let max_cr = mesh.max_circumradius();
+    let mut warnings = Vec::new();
+    if r0 < 1.4 * max_cr {
+        warnings.push(format!(
+            "wall-fluid r_0 = {:.3} um is below 1.4 x the largest mesh-hole circumradius {:.3} um: fluid may leak (physics.md 0.5 item 1)",
+            r0 * 1e6,
+            max_cr * 1e6
+        ));
+    }
+    let r_out = p.cell_radius_m - r0;
+    if r_out <= 0.0 {
+        return Err(vec![format!(
+            "wall-fluid r_0 = {:.3} um leaves no room for fluid in a {:.3} um cell",
+            r0 * 1e6,
+            p.cell_radius_m * 1e6
+        )]);
+    }
+    let xf = fluid_shells(p.n_fluid, r_out, p.seed);
+    let (nw, nf) = (mesh.vertices.len(), xf.len());
+    let zeros = |n| vec![DVec3::ZERO; n];
+    let state = State {
+        t: 0.0,
+        step: 0,
+        wall: WallState {
+            x: mesh.vertices.clone(),
+            v: zeros(nw),
+            v_pred: zeros(nw),
+            a: zeros(nw),
+            mass: d.wall_particle_mass_kg,
+            cell: vec![0; nw],
+        },
+        fluid: FluidState {
+            x: xf,
+            v: zeros(nf),
+            v_pred: zeros(nf),
+            a: zeros(nf),
+            m: vec![d.fluid_particle_mass_kg; nf],
+            rho: vec![d.rho_nominal_kg_m3; nf],
+            p: vec![0.0; nf],
+            h: vec![p.smoothing_length_m; nf],
+            rho0: vec![d.rho_nominal_kg_m3; nf],
+            vol0: vec![d.fluid_particle_mass_kg / d.rho_nominal_kg_m3; nf],
+            cell: vec![0; nf],
+        },
+        cells: vec![CellRange {
+            wall: 0..nw,
+            fluid: 0..nf,
+        }],
+    };
+    let topo = WallTopology::from_mesh(&mesh, &state.wall.x);
+    let terms = terms(p, &d, r0, rc);
+    check_fields(&terms)?;
+    let want_ff = terms.iter().any(|t| t.needs().fluid_fluid) || nf > 0;
+    let want_wf = terms.iter().any(|t| t.needs().wall_fluid);
+    let wf_range = terms
+        .iter()
+        .map(|t| t.wall_fluid_range())
+        .fold(0.0, f64::max);
+    let nb = Neighbourhood::new(
+        want_ff,
+        want_wf,
+        wf_range,
+        p.neighbour_skin_h * p.smoothing_length_m,
+    );
+    let lambda = topo.laplacian_lambda_max(nw);
+    let mut system = System {
+        state,
+        topo,
+        nb,
+        terms,
+        forces: Forces::zeros(nw, nf),
+        kernel: Kernel::new(p.kernel),
+        x_over_x0: 1.0,
+        dt: p.dt_s,
+        compression_modulus: p.compression_modulus_pa,
+        h0: p.smoothing_length_m,
+        h_update: p.h_update,
+        flux: vec![CellFlux {
+            on: false,
+            permeability: p.permeability_m_per_pa_s,
+            osmotic: p.osmotic_pa,
+            rho0: d.rho_nominal_kg_m3,
+            transferred: 0.0,
+        }],
+        mean_pressure: vec![0.0],
+        wall_area: vec![0.0],
+        spring_constant: d.spring_constant_n_per_m,
+        rest_length_beta: if p.term_contraction && p.wc_model == WcModel::RestLength {
+            p.wc_beta
+        } else {
+            0.0
+        },
+        r0_wall_fluid: r0,
+    };
+    // t = 0: densities of the placement, reference density per the rho0 mode, forces.
+    system.nb.update(&system.state, Kernel::SUPPORT);
+    system.state.fluid.rho = sph::density(&system.state.fluid, &system.nb, system.kernel);
+    crate::model::inflation::calibrate(&mut system, p.rho0_mode, d.rho_nominal_kg_m3);
+    system.evaluate();
+    let limits = Limits::new(&LimitInputs {
+        h_min: p.smoothing_length_m,
+        sound_speed: d.sound_speed_m_s,
+        rho: d.rho_nominal_kg_m3,
+        viscosity: p.viscosity_pa_s,
+        spring_constant: d.spring_constant_n_per_m,
+        wall_particle_mass: d.wall_particle_mass_kg,
+        damping: p.damping_n_s_per_m,
+        lambda_max: lambda,
+        fluid_mass: p.fluid_mass_kg,
+        compression_modulus: p.compression_modulus_pa,
+        permeability: p.permeability_m_per_pa_s,
+        wall_area: d.sphere_area_m2,
+        tau_flux: d.tau_flux_s,
+        dt: p.dt_s,
+    });
+    warnings.extend(limits.warnings());
+    Ok(Built {
+        system,
+        derived: d,
+        limits,
+        mean_edge_m: mean_edge,
+        r0_m: r0,
+        rc_m: rc,
+        max_circumradius_m: max_cr,
+        warnings,
+    })
+}
+
+/// Every field a term reads must be one this system maintains.
+fn check_fields(terms: &[Box<dyn ForceTerm>]) -> Result<(), Vec<String>> {
+    // The single-cell system maintains all of them; the check is here so a scene that drops the
+    // SPH density pass cannot silently feed stale densities to a term.
+    let provided = [
+        Field::Position,
+        Field::Velocity,
+        Field::Mass,
+        Field::Density,
+        Field::Pressure,
+        Field::SmoothingLength,
+        Field::Dryness,
+    ];
+    let missing: Vec<String> = terms
+        .iter()
+        .flat_map(|t| {
+            t.reads()
+                .iter()
+                .filter(|f| !provided.contains(f))
+                .map(move |f| {
+                    format!(
+                        "term {} reads {f:?}, which this scene does not provide",
+                        t.name()
+                    )
+                })
+        })
+        .collect();
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(missing)
+    }
+}
+
+/// The inflation protocol's settings from the parameters.
+pub fn inflation_config(p: &Params, b: &Built) -> InflationConfig {
+    let total_mass = p.fluid_mass_kg;
+    InflationConfig {
+        relax_time: p.relax_time_s,
+        min_time: p.min_time_s,
+        max_time: p.max_time_s,
+        window: p.steady_window_s,
+        drift_per_us: p.steady_drift_per_us,
+        pressure_tol: p.steady_pressure_tol,
+        sample_every: p.sample_every,
+        monitor_every: p.monitor_every,
+        thresholds: Thresholds {
+            ke_max: p.ke_blowup_fraction * 0.5 * total_mass * b.derived.sound_speed_m_s.powi(2),
+            min_wall_fluid: p.penetration_fraction * b.r0_m,
+        },
+        boundary_fraction: p.boundary_fraction,
+        silhouette_pixels: p.silhouette_pixels,
+        rho0_mode: p.rho0_mode,
+        rho_nominal: b.derived.rho_nominal_kg_m3,
+        turgor: p.turgor_pa,
+    }
+}

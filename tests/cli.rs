@@ -1,0 +1,93 @@
+//! The `harness` binary end to end: flags, summaries, exit codes.
+
+use std::process::Command;
+
+fn harness() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+const SMALL: &[&str] = &[
+    "--n-wall",
+    "300",
+    "--n-fluid",
+    "400",
+    "--smoothing-length",
+    "1.05e-5",
+    "--relax-time",
+    "2e-6",
+    "--max-time",
+    "4e-6",
+    "--min-time",
+    "1e-6",
+    "--threads",
+    "1",
+];
+
+#[test]
+fn help_lists_parameters_with_units_and_defaults() {
+    let out = harness().args(["simulate", "--help"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "--permeability",
+        "m/(Pa s)",
+        "2.5e-6",
+        "--smoothing-length",
+        "--kernel",
+        "cubic_spline",
+        "--n-wall",
+    ] {
+        assert!(text.contains(needle), "--help lacks {needle}");
+    }
+}
+
+#[test]
+fn bad_values_exit_with_status_2_and_name_the_key() {
+    let out = harness()
+        .args(["simulate", "--permeability", "fast"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("permeability"), "{err}");
+    let out = harness().args(["simulate", "--dt=-1e-9"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8(out.stderr).unwrap().contains("dt"));
+    let out = harness()
+        .args(["simulate", "--no-such-flag", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn simulate_prints_one_json_summary() {
+    let out = harness()
+        .args(["simulate", "--summary", "json"])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(text.trim()).expect("one JSON object");
+    for key in [
+        "status",
+        "reason",
+        "mce_percent",
+        "mean_pressure_pa",
+        "fluid_mass_kg",
+        "steps",
+        "simulated_seconds",
+        "wall_seconds",
+        "n_wall",
+        "n_fluid",
+        "steps_per_second",
+    ] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["n_wall"], 300);
+    assert_eq!(v["n_fluid"], 400);
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+    assert_eq!(v["status"], "done", "{v}");
+    assert!(v["reason"].is_null());
+    assert!(out.status.success());
+}

@@ -1,0 +1,243 @@
+//! Each conservative force equals minus the finite-difference gradient of its energy, and the
+//! net force on an isolated cell vanishes (Newton's third law).
+
+use crate::common::{build, small_params};
+use cellsph::model::forces::lj_attraction::LjAttraction;
+use cellsph::model::forces::lj_form::LjForm;
+use cellsph::model::forces::lj_repulsion::LjRepulsion;
+use cellsph::model::forces::prescribed_pressure::PrescribedPressure;
+use cellsph::model::forces::wall_bending::WallBending;
+use cellsph::model::forces::wall_contraction::WallContraction;
+use cellsph::model::forces::wall_spring::WallSpring;
+use cellsph::model::forces::{ForceTerm, Forces};
+use cellsph::model::params::WcModel;
+use cellsph::model::rng::SplitMix64;
+use cellsph::model::system::System;
+use glam::DVec3;
+
+/// A small cell whose wall and fluid are jittered so every term is loaded, with fluid pushed
+/// into the LJ range of the wall.
+fn jittered() -> System {
+    let p = small_params(200, 300);
+    let mut s = build(&p).system;
+    let mut rng = SplitMix64::new(11);
+    let r0 = s.r0_wall_fluid;
+    for x in &mut s.state.wall.x {
+        *x += DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 0.05 * r0;
+    }
+    // the outer fluid layer starts r_0 inside the wall: move it to 0.75-1.6 r_0
+    let r_wall = p.cell_radius_m;
+    for x in &mut s.state.fluid.x {
+        let r = x.length();
+        if r > r_wall - 1.5 * r0 {
+            let target = r_wall - r0 * (0.75 + 0.85 * rng.uniform());
+            *x *= target / r;
+        }
+    }
+    s.nb.update(&s.state, 2.0);
+    s
+}
+
+fn forces_of(s: &System, term: &dyn ForceTerm) -> Forces {
+    let mut f = Forces::zeros(s.state.n_wall(), s.state.n_fluid());
+    term.add_forces(&s.ctx(), &mut f);
+    f
+}
+
+/// Central differences of the term's energy against its forces on `n` particles of each kind.
+fn check_gradient(s: &mut System, term: &dyn ForceTerm, rel_tol: f64) {
+    let f = forces_of(s, term);
+    let scale = f
+        .wall
+        .iter()
+        .chain(&f.fluid)
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
+    assert!(
+        scale > 0.0,
+        "{}: no force at all, the test would be vacuous",
+        term.name()
+    );
+    let eps = 1e-11;
+    let mut checked = 0;
+    for kind in 0..2 {
+        let n = if kind == 0 {
+            s.state.n_wall()
+        } else {
+            s.state.n_fluid()
+        };
+        for i in (0..n).step_by(n / 25 + 1) {
+            for axis in 0..3 {
+                let e = DVec3::AXES[axis] * eps;
+                fn pos(s: &mut System, kind: usize, i: usize) -> &mut DVec3 {
+                    if kind == 0 {
+                        &mut s.state.wall.x[i]
+                    } else {
+                        &mut s.state.fluid.x[i]
+                    }
+                }
+                *pos(s, kind, i) += e;
+                let up = term.energy(&s.ctx()).unwrap();
+                *pos(s, kind, i) -= 2.0 * e;
+                let down = term.energy(&s.ctx()).unwrap();
+                *pos(s, kind, i) += e;
+                let fd = -(up - down) / (2.0 * eps);
+                let analytic = if kind == 0 { f.wall[i] } else { f.fluid[i] }[axis];
+                assert!(
+                    (fd - analytic).abs() <= rel_tol * scale,
+                    "{} particle {kind}/{i} axis {axis}: -dE/dx = {fd:e}, F = {analytic:e} (scale {scale:e})",
+                    term.name()
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 50);
+}
+
+#[test]
+fn wall_spring_is_minus_the_gradient_of_its_energy() {
+    let mut s = jittered();
+    let t = WallSpring { k_s: 249.4 };
+    check_gradient(&mut s, &t, 1e-5);
+}
+
+#[test]
+fn lj_repulsion_and_attraction_are_minus_the_gradient_of_their_energy() {
+    let mut s = jittered();
+    let r0 = s.r0_wall_fluid;
+    let rep = LjRepulsion {
+        form: LjForm {
+            f0: 5e-12,
+            r0,
+            n1: 12,
+            n2: 6,
+        },
+    };
+    check_gradient(&mut s, &rep, 1e-5);
+    let att = LjAttraction {
+        form: LjForm {
+            f0: 1e-11,
+            r0,
+            n1: 12,
+            n2: 6,
+        },
+        rc: 2.0 * r0,
+    };
+    check_gradient(&mut s, &att, 1e-5);
+    // the (12, 4) exponents of Monaghan / Liu & Liu too
+    let rep4 = LjRepulsion {
+        form: LjForm {
+            f0: 5e-12,
+            r0,
+            n1: 12,
+            n2: 4,
+        },
+    };
+    check_gradient(&mut s, &rep4, 1e-5);
+}
+
+#[test]
+fn lj_pair_force_has_the_published_magnitudes() {
+    // physics.md 2.5: f0 = 5e-12 N m, r0 = 4 um, (12,6): F(0.9 r0) = 2.3e-6 N, F(0.8 r0) = 1.7e-5 N
+    let form = LjForm {
+        f0: 5e-12,
+        r0: 4e-6,
+        n1: 12,
+        n2: 6,
+    };
+    for (frac, expect) in [(0.9, 2.3e-6), (0.85, 6.4e-6), (0.8, 1.7e-5)] {
+        let r = frac * 4e-6;
+        let f = form.scalar(r * r) * r;
+        assert!(
+            (f / expect - 1.0).abs() < 0.05,
+            "F({frac} r0) = {f:e}, expected {expect:e}"
+        );
+    }
+    assert!(
+        form.scalar((1.2 * 4e-6f64).powi(2)) < 0.0,
+        "attractive beyond r0"
+    );
+}
+
+#[test]
+fn dihedral_bending_is_minus_the_gradient_of_its_energy_and_zero_at_rest() {
+    let mut s = jittered();
+    let t = WallBending { k_b: 1e-10 };
+    check_gradient(&mut s, &t, 1e-5);
+    let rest = build(&small_params(200, 300)).system;
+    let f = forces_of(&rest, &t);
+    assert!(
+        f.wall.iter().all(|v| v.length() < 1e-20),
+        "the initial mesh is the rest shape"
+    );
+}
+
+#[test]
+fn both_contraction_readings_are_minus_the_gradient_of_their_energy() {
+    let mut s = jittered();
+    s.x_over_x0 = 0.4;
+    for model in [WcModel::RestLength, WcModel::NormalPressure] {
+        let t = WallContraction {
+            model,
+            k_s: 249.4,
+            beta: 0.4,
+            k_wc: 1e4,
+        };
+        check_gradient(&mut s, &t, 1e-5);
+    }
+    let p = PrescribedPressure { pressure: 2e5 };
+    check_gradient(&mut s, &p, 1e-5);
+}
+
+#[test]
+fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
+    let mut s = jittered();
+    let mut rng = SplitMix64::new(5);
+    for v in s
+        .state
+        .fluid
+        .v_pred
+        .iter_mut()
+        .chain(s.state.wall.v_pred.iter_mut())
+    {
+        *v = DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 0.01;
+    }
+    s.x_over_x0 = 0.5;
+    // densities and pressures of the jittered positions, then every term of the scene
+    s.state.fluid.rho = cellsph::model::sph::density(&s.state.fluid, &s.nb, s.kernel);
+    cellsph::model::sph::pressure_into(&mut s.state.fluid, s.compression_modulus);
+    let mut f = Forces::zeros(s.state.n_wall(), s.state.n_fluid());
+    let ctx = s.ctx();
+    let mut names = Vec::new();
+    for t in &s.terms {
+        t.add_forces(&ctx, &mut f);
+        names.push(t.name());
+    }
+    for expected in [
+        "sph_pressure",
+        "sph_viscosity",
+        "lj_repulsion",
+        "lj_attraction",
+        "wall_spring",
+        "wall_damping",
+        "wall_bending",
+    ] {
+        assert!(
+            names.contains(&expected),
+            "{expected} missing from {names:?}"
+        );
+    }
+    let net: DVec3 = f.wall.iter().chain(&f.fluid).copied().sum();
+    let largest = f
+        .wall
+        .iter()
+        .chain(&f.fluid)
+        .map(|v| v.length())
+        .fold(0.0, f64::max);
+    assert!(largest > 0.0);
+    assert!(
+        net.length() < 1e-12 * largest * (f.wall.len() + f.fluid.len()) as f64,
+        "net {net} vs largest {largest:e}"
+    );
+}

@@ -1,0 +1,7 @@
+//! Integration tests, one binary (autotests = false) so the crate links once.
+
+mod cli;
+mod common;
+mod forces;
+mod inflation;
+mod wall;

@@ -1,0 +1,74 @@
+//! The wall alone under a prescribed internal pressure settles where the spring network's
+//! equilibrium says it must (physics.md 7 item 4):
+//!
+//! - the virial of the network balances the load exactly: sum_b T_b r_b = 3 P V at equilibrium
+//!   (a virtual uniform dilation of the equilibrium costs no energy; bending is scale-free);
+//! - the radius is at least the affine (uniform-dilation) solution P 3 lambda^2 V0 = k_s (lambda-1)
+//!   sum l0^2, which is a bound: non-affine relaxation can only soften the network;
+//! - and near the continuum Young-Laplace strain P R / (2 sqrt3 k_s) of an ideal triangular
+//!   lattice. The Fibonacci mesh is irregular (edges 0.79-1.34 x mean), so it is softer than the
+//!   ideal lattice: measured 15 % at 2067 vertices, 28 % at 500.
+
+use crate::common::{build, small_params};
+use cellsph::model::forces::prescribed_pressure::PrescribedPressure;
+use cellsph::model::measure::enclosed_volume;
+use glam::DVec3;
+
+#[test]
+fn pressurised_wall_settles_at_the_spring_network_radius() {
+    let n = 2067;
+    let p = small_params(n, 0);
+    let mut b = build(&p);
+    let s = &mut b.system;
+    assert_eq!(s.state.n_fluid(), 0);
+    let k_s = s.spring_constant;
+    let v0 = enclosed_volume(&s.state.wall.x, &s.topo.triangles);
+    let sum_l2: f64 = s.topo.l0.iter().map(|l| l * l).sum();
+    let pressure = 2e5;
+    // ramp the load over many breathing periods (~1 us) so the wall follows it quasi-statically
+    let (ramp, hold) = (20_000, 5_000);
+    let (mut radius_sum, mut virial_sum, mut pv_sum, mut samples) = (0.0, 0.0, 0.0, 0);
+    let base = s.terms.len();
+    for step in 0..ramp + hold {
+        let load = pressure * ((step + 1) as f64 / ramp as f64).min(1.0);
+        s.terms.truncate(base);
+        s.terms
+            .push(Box::new(PrescribedPressure { pressure: load }));
+        s.step();
+        if step >= ramp && step % 10 == 0 {
+            let x = &s.state.wall.x;
+            let c = x.iter().copied().sum::<DVec3>() / n as f64;
+            radius_sum += x.iter().map(|x| (*x - c).length()).sum::<f64>() / n as f64;
+            virial_sum += s
+                .topo
+                .bonds
+                .iter()
+                .zip(&s.topo.l0)
+                .map(|(&[a, b], l0)| {
+                    let r = (x[a as usize] - x[b as usize]).length();
+                    k_s * (r - l0) * r
+                })
+                .sum::<f64>();
+            pv_sum += 3.0 * pressure * enclosed_volume(x, &s.topo.triangles);
+            samples += 1;
+        }
+    }
+    let r0 = p.cell_radius_m;
+    let strain = radius_sum / samples as f64 / r0 - 1.0;
+    let virial = virial_sum / pv_sum;
+    assert!((virial - 1.0).abs() < 1e-3, "virial / 3PV = {virial}");
+    let mut lam: f64 = 1.0;
+    for _ in 0..50 {
+        lam = 1.0 + pressure * 3.0 * lam * lam * v0 / (k_s * sum_l2);
+    }
+    let affine = lam - 1.0;
+    assert!(
+        strain >= affine,
+        "strain {strain:.5} below the affine bound {affine:.5}"
+    );
+    let laplace = pressure * r0 / (2.0 * 3f64.sqrt() * k_s);
+    assert!(
+        (strain / laplace - 1.0).abs() < 0.2,
+        "strain {strain:.5} vs Young-Laplace {laplace:.5}"
+    );
+}
