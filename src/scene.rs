@@ -154,6 +154,7 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
             m: vec![d.fluid_particle_mass_kg; nf],
             rho: vec![d.rho_nominal_kg_m3; nf],
             p: vec![0.0; nf],
+            p_rho2: vec![0.0; nf],
             h: vec![p.smoothing_length_m; nf],
             rho0: vec![d.rho_nominal_kg_m3; nf],
             vol0: vec![d.fluid_particle_mass_kg / d.rho_nominal_kg_m3; nf],
@@ -208,6 +209,7 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
             0.0
         },
         r0_wall_fluid: r0,
+        uniform_inv_h: None,
     };
     // t = 0: densities of the placement, reference density per the rho0 mode, forces.
     system.nb.update(&system.state, Kernel::SUPPORT);

@@ -91,3 +91,25 @@ fn simulate_prints_one_json_summary() {
     assert!(v["reason"].is_null());
     assert!(out.status.success());
 }
+
+#[test]
+fn a_step_above_the_damping_limit_ends_unstable_with_a_reason_and_no_nan() {
+    // dt = 40 ns is 3x the damping limit of this coarse mesh (13 ns) and above the acoustic one
+    let out = harness()
+        .args(["simulate", "--summary", "json", "--dt", "4e-8"])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(text.trim()).expect("one JSON object");
+    assert_eq!(v["status"], "unstable", "{v}");
+    assert!(v["reason"].as_str().unwrap().contains("step"), "{v}");
+    assert!(v["unstable_step"].as_u64().unwrap() > 0);
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+    let warnings = v["warnings"].to_string();
+    assert!(
+        warnings.contains("damping limit"),
+        "expand-time warning missing: {warnings}"
+    );
+}

@@ -4,4 +4,5 @@ mod cli;
 mod common;
 mod forces;
 mod inflation;
+mod monitors;
 mod wall;

@@ -30,34 +30,43 @@ impl Kernel {
         self.dw_inv(r, 1.0 / h)
     }
 
-    /// W with 1/h given (hot loops compute the reciprocal once).
+    /// W with 1/h given (hot loops compute the reciprocal once). Branch-free: the cubic spline
+    /// is 0.25 (2-q)_+^3 - (1-q)_+^3, which equals 1 - 1.5 q^2 + 0.75 q^3 on [0, 1).
     #[inline(always)]
     pub fn w_inv(&self, r: f64, inv_h: f64) -> f64 {
         let q = r * inv_h;
         let a3 = inv_h * inv_h * inv_h;
         match self.kind {
-            // alpha = 1/(pi h^3); 1 - 1.5 q^2 + 0.75 q^3 on [0,1), 0.25 (2-q)^3 on [1,2).
             KernelKind::CubicSpline => {
-                let a = a3 * (1.0 / PI);
-                if q < 1.0 {
-                    a * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-                } else if q < 2.0 {
-                    let t = 2.0 - q;
-                    a * 0.25 * t * t * t
-                } else {
-                    0.0
-                }
+                let t = (2.0 - q).max(0.0);
+                let u = (1.0 - q).max(0.0);
+                a3 * (1.0 / PI) * (0.25 * t * t * t - u * u * u)
             }
             // alpha = 21/(16 pi h^3); (1 - q/2)^4 (2q + 1) on [0,2).
             KernelKind::Wendland => {
-                if q < 2.0 {
-                    let a = a3 * (21.0 / (16.0 * PI));
-                    let t = 1.0 - 0.5 * q;
-                    let t2 = t * t;
-                    a * t2 * t2 * (2.0 * q + 1.0)
-                } else {
-                    0.0
-                }
+                let t = (1.0 - 0.5 * q).max(0.0);
+                let t2 = t * t;
+                a3 * (21.0 / (16.0 * PI)) * t2 * t2 * (2.0 * q + 1.0)
+            }
+        }
+    }
+
+    /// (1/r) dW/dr with 1/h given [1/m^5]: the factor of x_ij in grad_i W_ij. Branch-free, and
+    /// finite at r = 0 (where the gradient itself vanishes).
+    #[inline(always)]
+    pub fn dw_over_r(&self, r: f64, inv_h: f64) -> f64 {
+        let q = r * inv_h;
+        let a5 = inv_h * inv_h * inv_h * inv_h * inv_h;
+        match self.kind {
+            // d/dq [0.25 t^3 - u^3] = 3 u^2 - 0.75 t^2 = -3q + 2.25q^2 on [0, 1)
+            KernelKind::CubicSpline => {
+                let t = (2.0 - q).max(0.0);
+                let u = (1.0 - q).max(0.0);
+                a5 * (1.0 / PI) * (3.0 * u * u - 0.75 * t * t) / q.max(1e-12)
+            }
+            KernelKind::Wendland => {
+                let t = (1.0 - 0.5 * q).max(0.0);
+                a5 * (21.0 / (16.0 * PI)) * (-5.0 * t * t * t)
             }
         }
     }
@@ -158,6 +167,11 @@ mod tests {
                 let (a, b) = (q * h - 1e-9, q * h + 1e-9);
                 assert!((k.w(a, h) - k.w(b, h)).abs() < 1e-7);
                 assert!((k.dw(a, h) - k.dw(b, h)).abs() < 1e-7);
+            }
+            for i in 1..400 {
+                let r = i as f64 * 0.005 * h;
+                let a = k.dw_over_r(r, 1.0 / h);
+                assert!((a * r - k.dw(r, h)).abs() < 1e-12 * k.dw(0.5 * h, h).abs());
             }
             assert_eq!(k.w(2.0 * h, h), 0.0);
             assert!(k.dw(0.5 * h, h) < 0.0);

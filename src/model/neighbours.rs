@@ -29,10 +29,27 @@ impl CellGrid {
             lo = DVec3::ZERO;
             hi = DVec3::ZERO;
         }
+        // A blown-up particle can stretch the box enormously: then widen the cells so the grid
+        // never holds more than a few cells per point (the search stays exact, only slower).
+        let max_cells = (8 * points.len()).max(4096) as f64;
+        let span = (hi - lo).max(DVec3::splat(cell));
+        let wanted = (span.x / cell + 1.0) * (span.y / cell + 1.0) * (span.z / cell + 1.0);
+        let cell = if wanted.is_finite() && wanted <= max_cells {
+            cell
+        } else if span.is_finite() {
+            cell.max((span.x * span.y * span.z / max_cells).cbrt())
+        } else {
+            f64::MAX / 4.0
+        };
         let inv_cell = 1.0 / cell;
         let ext = (hi - lo) * inv_cell;
-        // Limit the grid so a blown-up particle cannot ask for an enormous allocation.
-        let dims = [ext.x, ext.y, ext.z].map(|e| (e.floor() as usize + 1).min(1024));
+        let dims = [ext.x, ext.y, ext.z].map(|e| {
+            if e.is_finite() {
+                (e.floor() as usize + 1).min(1 << 20)
+            } else {
+                1
+            }
+        });
         let mut grid = CellGrid {
             origin: lo,
             inv_cell,
@@ -166,6 +183,17 @@ impl PairList {
 mod tests {
     use super::*;
     use crate::model::rng::SplitMix64;
+
+    #[test]
+    fn a_far_outlier_does_not_blow_up_the_grid() {
+        let mut pts: Vec<DVec3> = (0..100).map(|i| DVec3::splat(i as f64 * 1e-6)).collect();
+        pts.push(DVec3::new(1e30, -1e30, 1e30));
+        let grid = CellGrid::build(&pts, 1e-5);
+        assert!(grid.start.len() < 10_000);
+        let list = PairList::build(&pts, &pts, 2e-6, |i, j| i != j);
+        assert_eq!(list.of(50), &[49, 51]);
+        assert!(list.of(100).is_empty());
+    }
 
     #[test]
     fn cell_list_finds_exactly_the_brute_force_pairs() {

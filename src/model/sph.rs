@@ -19,6 +19,7 @@ pub fn density(f: &FluidState, nb: &Neighbourhood, kernel: Kernel) -> Vec<f64> {
 
 pub fn density_into(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
     let (x, m, h) = (&f.x, &f.m, &f.h);
+    let uniform = uniform_inv_h(h);
     rho.par_iter_mut()
         .enumerate()
         .with_min_len(64)
@@ -26,24 +27,39 @@ pub fn density_into(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mu
             let mut s = m[i] * kernel.w(0.0, h[i]);
             for &j in nb.ff.of(i) {
                 let j = j as usize;
-                let inv_h = 2.0 / (h[i] + h[j]);
-                let r2 = (x[i] - x[j]).length_squared();
-                if r2 * inv_h * inv_h < 4.0 {
-                    s += m[j] * kernel.w_inv(r2.sqrt(), inv_h);
-                }
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (h[i] + h[j]));
+                // zero beyond the support: no branch needed
+                s += m[j] * kernel.w_inv((x[i] - x[j]).length(), inv_h);
             }
             *out = s;
         });
 }
 
+/// 1/h when every particle has the same h (then no pair needs a division for it).
+pub fn uniform_inv_h(h: &[f64]) -> Option<f64> {
+    let first = *h.first()?;
+    h.iter().all(|&x| x == first).then(|| 1.0 / first)
+}
+
 /// Linear EOS P = K (rho / rho_0 - 1).
 pub fn pressure_into(f: &mut FluidState, k: f64) {
-    let FluidState { rho, rho0, p, .. } = f;
+    let FluidState {
+        rho,
+        rho0,
+        p,
+        p_rho2,
+        ..
+    } = f;
+    p_rho2.resize(rho.len(), 0.0);
     p.par_iter_mut()
+        .zip(p_rho2.par_iter_mut())
         .zip(rho.par_iter())
         .zip(rho0.par_iter())
         .with_min_len(256)
-        .for_each(|((p, rho), rho0)| *p = k * (rho / rho0 - 1.0));
+        .for_each(|(((p, pr2), rho), rho0)| {
+            *p = k * (rho / rho0 - 1.0);
+            *pr2 = *p / (rho * rho);
+        });
 }
 
 /// Mass-weighted mean pressure of the fluid particles in `range` [Pa].

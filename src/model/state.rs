@@ -30,6 +30,8 @@ pub struct FluidState {
     pub rho: Vec<f64>,
     /// EOS pressure [Pa].
     pub p: Vec<f64>,
+    /// P / rho^2, the per-particle factor of the pressure force [Pa m^6/kg^2].
+    pub p_rho2: Vec<f64>,
     /// Smoothing length [m].
     pub h: Vec<f64>,
     /// EOS reference density of each particle [kg/m^3].

@@ -49,6 +49,8 @@ pub struct System {
     pub rest_length_beta: f64,
     /// Wall-fluid LJ r_0 [m].
     pub r0_wall_fluid: f64,
+    /// 1/h while every fluid particle has the same h, refreshed in `evaluate`.
+    pub uniform_inv_h: Option<f64>,
 }
 
 impl System {
@@ -59,6 +61,7 @@ impl System {
             nb: &self.nb,
             kernel: self.kernel,
             x_over_x0: self.x_over_x0,
+            uniform_inv_h: self.uniform_inv_h,
         }
     }
 
@@ -66,6 +69,7 @@ impl System {
     /// predicted velocities already in `v_pred`).
     pub fn evaluate(&mut self) {
         self.nb.update(&self.state, Kernel::SUPPORT);
+        self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
         if self.nb.want_ff || !self.state.fluid.x.is_empty() {
             let mut rho = std::mem::take(&mut self.state.fluid.rho);
             sph::density_into(&self.state.fluid, &self.nb, self.kernel, &mut rho);

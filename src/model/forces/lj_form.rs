@@ -19,9 +19,10 @@ impl LjForm {
     /// The scalar f(r) [N/m] such that the force on a is f x_ab.
     #[inline(always)]
     pub fn scalar(&self, r2: f64) -> f64 {
-        let s2 = self.r0 * self.r0 / r2;
+        let inv_r2 = 1.0 / r2;
+        let s2 = self.r0 * self.r0 * inv_r2;
         let (a, b) = (powi_half(s2, self.n1), powi_half(s2, self.n2));
-        self.f0 * (a - b) / r2
+        self.f0 * (a - b) * inv_r2
     }
 
     /// E(r) [J].

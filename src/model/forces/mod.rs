@@ -27,6 +27,8 @@ pub struct Ctx<'a> {
     pub kernel: Kernel,
     /// Dryness state X/X0 driving the wall contraction (1 = fresh).
     pub x_over_x0: f64,
+    /// 1/h when all fluid particles share one h (saves a division per pair).
+    pub uniform_inv_h: Option<f64>,
 }
 
 /// Caller-owned force accumulators [N].

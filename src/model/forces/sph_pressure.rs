@@ -19,7 +19,6 @@ impl ForceTerm for SphPressure {
         &[
             Field::Position,
             Field::Mass,
-            Field::Density,
             Field::Pressure,
             Field::SmoothingLength,
         ]
@@ -32,22 +31,20 @@ impl ForceTerm for SphPressure {
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
         let f = &ctx.state.fluid;
-        let (x, m, rho, p, h) = (&f.x, &f.m, &f.rho, &f.p, &f.h);
+        let (x, m, pr, h) = (&f.x, &f.m, &f.p_rho2, &f.h);
         let k = ctx.kernel;
         let ff = &ctx.nb.ff;
+        let uniform = ctx.uniform_inv_h;
         gather(&mut out.fluid, |i| {
-            let pi = p[i] / (rho[i] * rho[i]);
             let mut acc = DVec3::ZERO;
             for &j in ff.of(i) {
                 let j = j as usize;
                 let d = x[i] - x[j];
-                let r = d.length();
-                let inv_h = 2.0 / (h[i] + h[j]);
-                if r * inv_h >= 2.0 || r == 0.0 {
-                    continue;
-                }
-                let dw = k.dw_inv(r, inv_h);
-                acc -= (m[j] * (pi + p[j] / (rho[j] * rho[j])) * dw / r) * d;
+                let r2 = d.length_squared();
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (h[i] + h[j]));
+                // the kernel vanishes beyond the support and its (1/r) dW/dr is finite at r = 0
+                let g = k.dw_over_r(r2.sqrt(), inv_h);
+                acc -= (m[j] * (pr[i] + pr[j]) * g) * d;
             }
             m[i] * acc
         });

@@ -42,24 +42,19 @@ impl ForceTerm for SphViscosity {
         let ff = &ctx.nb.ff;
         let two_mu = 2.0 * self.mu;
         let eta2 = self.eta2;
+        let uniform = ctx.uniform_inv_h;
         gather(&mut out.fluid, |i| {
             let mut acc = DVec3::ZERO;
             for &j in ff.of(i) {
                 let j = j as usize;
                 let d = x[i] - x[j];
                 let r2 = d.length_squared();
-                let inv_h = 2.0 / (h[i] + h[j]);
-                let q2 = r2 * inv_h * inv_h;
-                if q2 >= 4.0 || r2 == 0.0 {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let xdw = r * k.dw_inv(r, inv_h);
-                let hij2 = 1.0 / (inv_h * inv_h);
-                acc +=
-                    (m[j] * two_mu / (rho[i] * rho[j]) * xdw / (r2 + eta2 * hij2)) * (v[i] - v[j]);
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (h[i] + h[j]));
+                // x_ij . grad W = r^2 (1/r) dW/dr (zero beyond the support); eta^2 = c h_ij^2
+                let xdw = r2 * k.dw_over_r(r2.sqrt(), inv_h);
+                acc += (m[j] / rho[j] * xdw / (r2 + eta2 / (inv_h * inv_h))) * (v[i] - v[j]);
             }
-            m[i] * acc
+            (m[i] * two_mu / rho[i]) * acc
         });
     }
 }
