@@ -22,6 +22,15 @@ pub enum Verb {
     Simulate(SimulateArgs),
     /// Benchmark scenes: time steps and report throughput.
     Bench(BenchArgs),
+    /// List every model parameter with its unit, default and meaning.
+    Params(ParamsArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct ParamsArgs {
+    /// Print a Markdown table (as in the README) instead of aligned text.
+    #[arg(long)]
+    pub markdown: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

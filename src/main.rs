@@ -3,6 +3,7 @@
 
 use cellsph::bench;
 use cellsph::cli::{BenchScene, Cli, SummaryFormat, Verb};
+use cellsph::model::params::Params;
 use cellsph::runner::{self, simulate};
 use clap::Parser;
 use std::io::Write;
@@ -13,6 +14,12 @@ fn bad_input(errs: &[String]) -> ExitCode {
         eprintln!("error: {e}");
     }
     ExitCode::from(2)
+}
+
+/// Writes to stdout; a closed pipe (`| head`) is not an error worth a panic.
+fn emit(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
 }
 
 fn main() -> ExitCode {
@@ -37,21 +44,42 @@ fn main() -> ExitCode {
                 Ok(r) => r,
                 Err(errs) => return bad_input(&errs),
             };
-            if let Some(mut f) = file {
-                if let Err(e) = f.flush() {
-                    eprintln!("error: writing the series: {e}");
-                    return ExitCode::from(1);
-                }
+            if let Some(mut f) = file
+                && let Err(e) = f.flush()
+            {
+                eprintln!("error: writing the series: {e}");
+                return ExitCode::from(1);
             }
             match args.summary {
-                SummaryFormat::Json => println!("{}", res.summary_json()),
-                SummaryFormat::Text => print!("{}", res.summary_text()),
+                SummaryFormat::Json => emit(&format!("{}\n", res.summary_json())),
+                SummaryFormat::Text => emit(&res.summary_text()),
             }
             if res.status_name() == "done" {
                 ExitCode::SUCCESS
             } else {
                 ExitCode::from(1)
             }
+        }
+        Verb::Params(args) => {
+            let text = if args.markdown {
+                Params::markdown_table()
+            } else {
+                let d = Params::default();
+                Params::info()
+                    .iter()
+                    .map(|info| {
+                        format!(
+                            "{:<24} {:>14} {:<12} {}\n",
+                            info.key,
+                            d.get(info.key).unwrap_or_default(),
+                            info.unit,
+                            info.doc.trim()
+                        )
+                    })
+                    .collect()
+            };
+            emit(&text);
+            ExitCode::SUCCESS
         }
         Verb::Bench(args) => {
             let p = match args.params.resolve() {
@@ -65,12 +93,14 @@ fn main() -> ExitCode {
             match out {
                 Ok(v) => {
                     match args.summary {
-                        SummaryFormat::Json => println!("{v}"),
-                        SummaryFormat::Text => {
-                            for (k, x) in v.as_object().expect("object") {
-                                println!("{k:>32}: {x}");
-                            }
-                        }
+                        SummaryFormat::Json => emit(&format!("{v}\n")),
+                        SummaryFormat::Text => emit(
+                            &v.as_object()
+                                .expect("object")
+                                .iter()
+                                .map(|(k, x)| format!("{k:>32}: {x}\n"))
+                                .collect::<String>(),
+                        ),
                     }
                     ExitCode::SUCCESS
                 }

@@ -113,3 +113,16 @@ fn a_step_above_the_damping_limit_ends_unstable_with_a_reason_and_no_nan() {
         "expand-time warning missing: {warnings}"
     );
 }
+
+#[test]
+fn readme_documents_every_parameter() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    for info in cellsph::model::params::Params::info() {
+        assert!(
+            readme.contains(&format!("| `{}` |", info.key)),
+            "README lacks parameter {}",
+            info.key
+        );
+    }
+}

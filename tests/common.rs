@@ -5,9 +5,11 @@ use cellsph::scene::{self, Built};
 
 /// A small cell (hundreds of particles) with h scaled to keep the paper's neighbour count.
 pub fn small_params(n_wall: usize, n_fluid: usize) -> Params {
-    let mut p = Params::default();
-    p.n_wall = n_wall;
-    p.n_fluid = n_fluid;
+    let mut p = Params {
+        n_wall,
+        n_fluid,
+        ..Params::default()
+    };
     // h = 0.8954 x the fluid placement spacing keeps ~17 neighbours (physics.md 0.8)
     let spacing = (4.0 / 3.0 * std::f64::consts::PI * (72e-6f64).powi(3) / n_fluid as f64).cbrt();
     p.smoothing_length_m = 0.8954 * spacing;

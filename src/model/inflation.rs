@@ -300,30 +300,30 @@ pub fn run(
             tests.iter_mut().for_each(SteadyTest::clear);
         }
         let steps_done = sys.state.step - start_step;
-        if steps_done % cfg.monitor_every as u64 == 0 {
-            if let Some(bad) = monitors::check(&sys.state, &sys.topo, &sys.nb, &cfg.thresholds) {
-                status = Status::Unstable {
-                    monitor: bad.monitor.to_string(),
-                    detail: bad.detail,
-                    step: sys.state.step,
-                    t_s: sys.state.t,
-                };
-                break;
-            }
+        if steps_done.is_multiple_of(cfg.monitor_every as u64)
+            && let Some(bad) = monitors::check(&sys.state, &sys.topo, &sys.nb, &cfg.thresholds)
+        {
+            status = Status::Unstable {
+                monitor: bad.monitor.to_string(),
+                detail: bad.detail,
+                step: sys.state.step,
+                t_s: sys.state.t,
+            };
+            break;
         }
-        if steps_done % cfg.sample_every as u64 == 0 {
+        if steps_done.is_multiple_of(cfg.sample_every as u64) {
             let mut all_steady = phase == Phase::Inflate;
             let mut stop = false;
-            for c in 0..n_cells {
+            for (c, test) in tests.iter_mut().enumerate() {
                 let smp = sample(sys, c, phase, cfg);
-                tests[c].push(WindowSample {
+                test.push(WindowSample {
                     t: smp.t_s,
                     volume: smp.volume_m3,
                     rg: smp.wall_rg_m,
                     pressure: smp.mean_pressure_pa,
                 });
                 let osm = sys.flux[c].on.then_some(sys.flux[c].osmotic);
-                all_steady &= tests[c].steady(osm);
+                all_steady &= test.steady(osm);
                 stop |= !observe(&smp, sys);
                 history.push(smp);
             }

@@ -70,9 +70,9 @@ pub fn kinetic_energy(s: &State, ke_max: f64) -> Option<Instability> {
 pub fn penetration(s: &State, nb: &Neighbourhood, min_dist: f64) -> Option<Instability> {
     let (xf, xw) = (&s.fluid.x, &s.wall.x);
     let mut worst: Option<(f64, usize, usize)> = None;
-    for i in 0..xf.len() {
+    for (i, x) in xf.iter().enumerate() {
         for &k in nb.fw.of(i) {
-            let r = (xf[i] - xw[k as usize]).length();
+            let r = (*x - xw[k as usize]).length();
             if r < min_dist && worst.is_none_or(|w| r < w.0) {
                 worst = Some((r, i, k as usize));
             }

@@ -352,6 +352,26 @@ params! {
 }
 
 impl Params {
+    /// The parameter table as Markdown: key, unit, default, meaning.
+    pub fn markdown_table() -> String {
+        let d = Params::default();
+        let mut out = String::from("| key | unit | default | meaning |\n|---|---|---|---|\n");
+        for info in Params::info() {
+            let mut doc = info.doc.trim().replace('|', "\\|");
+            if !info.choices.is_empty() && !doc.contains(info.choices[0]) {
+                doc.push_str(&format!(" One of: {}.", info.choices.join(", ")));
+            }
+            out.push_str(&format!(
+                "| `{}` | {} | `{}` | {} |\n",
+                info.key,
+                info.unit,
+                d.get(info.key).unwrap_or_default(),
+                doc
+            ));
+        }
+        out
+    }
+
     /// Cross-field rules: every problem, not just the first.
     pub fn validate(&self) -> Vec<String> {
         let mut errs = Vec::new();

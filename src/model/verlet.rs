@@ -60,7 +60,8 @@ impl Neighbourhood {
         let d = max_disp(&s.fluid.x, &self.x_fluid_ref).max(max_disp(&s.wall.x, &self.x_wall_ref));
         let growth = support * (h_max - self.h_max_ref).max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)
-        !(2.0 * d + growth < self.skin)
+        let margin = 2.0 * d + growth;
+        margin >= self.skin || margin.is_nan()
     }
 
     fn build(&mut self, s: &State, h_max: f64, support: f64) {

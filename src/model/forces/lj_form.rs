@@ -73,9 +73,9 @@ pub(crate) fn add_wall_fluid(ctx: &Ctx, out: &mut Forces, form: &LjForm, r_lo: f
 pub(crate) fn wall_fluid_energy(ctx: &Ctx, r_hi: f64, e: impl Fn(f64) -> f64) -> f64 {
     let (xf, xw) = (&ctx.state.fluid.x, &ctx.state.wall.x);
     let mut sum = 0.0;
-    for i in 0..xf.len() {
+    for (i, x) in xf.iter().enumerate() {
         for &k in ctx.nb.fw.of(i) {
-            let r = (xf[i] - xw[k as usize]).length();
+            let r = (*x - xw[k as usize]).length();
             if r < r_hi {
                 sum += e(r);
             }
