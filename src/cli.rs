@@ -18,7 +18,13 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Verb {
-    /// Inflate one cell to turgor from flags (no manifest) and report its MCE and state.
+    /// Validate a manifest, expand its grid, print the runs and write runs/<name>/plan.parquet.
+    Expand(ExpandArgs),
+    /// Run every run of a manifest that is not done, recording each to Parquet.
+    Run(RunArgs),
+    /// Count the runs of a manifest per state and list the failures with their reasons.
+    Status(ExpandArgs),
+    /// Inflate one cell to turgor from flags (a one-run experiment) and report its MCE and state.
     Simulate(SimulateArgs),
     /// Benchmark scenes: time steps and report throughput.
     Bench(BenchArgs),
@@ -40,6 +46,45 @@ pub enum SummaryFormat {
 }
 
 #[derive(Args, Debug)]
+pub struct ExpandArgs {
+    /// The experiment manifest (TOML).
+    pub manifest: std::path::PathBuf,
+    /// Folder the runs of experiments are written under.
+    #[arg(long, default_value = "runs")]
+    pub out: std::path::PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The experiment manifest (TOML).
+    pub manifest: std::path::PathBuf,
+    /// Folder the runs of experiments are written under.
+    #[arg(long, default_value = "runs")]
+    pub out: std::path::PathBuf,
+    /// Runs simulated at the same time.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
+    /// Threads per run (default: the cores divided by --jobs).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Allow jobs x threads above the number of cores.
+    #[arg(long)]
+    pub oversubscribe: bool,
+    /// Run only these run ids (prefixes are enough).
+    #[arg(long, num_args = 1..)]
+    pub only: Vec<String>,
+    /// Stop starting runs after the first that does not end done.
+    #[arg(long)]
+    pub fail_fast: bool,
+    /// Run again the runs recorded as unstable, failed or stopped.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
 pub struct SimulateArgs {
     /// Print the summary as one JSON object on stdout (json) or as lines of text (text).
     #[arg(long, value_enum, default_value = "text")]
@@ -47,9 +92,12 @@ pub struct SimulateArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Also print the time series (one JSON object per sample) to this file.
-    #[arg(long, value_name = "FILE")]
-    pub series: Option<std::path::PathBuf>,
+    /// Folder the records go to (runs/simulate/run_id=<id>/ under it).
+    #[arg(long, default_value = "runs")]
+    pub out: std::path::PathBuf,
+    /// Simulate again even when this run is already recorded as done.
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub params: ParamArgs,
 }

@@ -3,6 +3,8 @@
 
 pub mod bench;
 pub mod cli;
+pub mod manifest;
 pub mod model;
+pub mod record;
 pub mod runner;
 pub mod scene;

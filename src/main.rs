@@ -1,10 +1,13 @@
-//! `harness`: parse, call, map errors to exit codes (2 = bad input, 1 = a run failed or went
-//! unstable, 0 = done).
+//! `harness`: parse, call, map errors to exit codes (2 = bad input, 1 = a run did not end done,
+//! 0 = every run done).
 
 use cellsph::bench;
-use cellsph::cli::{BenchScene, Cli, SummaryFormat, Verb};
+use cellsph::cli::{BenchScene, Cli, ExpandArgs, RunArgs, SimulateArgs, SummaryFormat, Verb};
+use cellsph::manifest::{self, Experiment, Recording, RunSpec};
 use cellsph::model::params::Params;
-use cellsph::runner::{self, simulate};
+use cellsph::record;
+use cellsph::runner::plan::{self, RunOptions, RunState};
+use cellsph::runner::{self, single};
 use clap::Parser;
 use std::io::Write;
 use std::process::ExitCode;
@@ -22,44 +25,204 @@ fn emit(text: &str) {
     let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
 }
 
+fn load(path: &std::path::Path) -> Result<Experiment, ExitCode> {
+    manifest::load(path).map_err(|diags| {
+        let n = diags.len();
+        for d in &diags {
+            eprintln!("error: {d}");
+        }
+        eprintln!(
+            "{n} problem{} in {}; nothing was simulated",
+            if n == 1 { "" } else { "s" },
+            path.display()
+        );
+        ExitCode::from(2)
+    })
+}
+
+fn expand(args: ExpandArgs) -> ExitCode {
+    let exp = match load(&args.manifest) {
+        Ok(e) => e,
+        Err(c) => return c,
+    };
+    let mut text = format!("{:<16}  {}\n", "run_id", "label");
+    for r in &exp.runs {
+        text.push_str(&format!("{:<16}  {}\n", r.id, r.label));
+    }
+    emit(&text);
+    match plan::write_plan(&exp, &args.out) {
+        Ok(path) => {
+            eprintln!(
+                "{} runs; plan written to {}",
+                exp.runs.len(),
+                path.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: writing the plan: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(args: RunArgs) -> ExitCode {
+    let exp = match load(&args.manifest) {
+        Ok(e) => e,
+        Err(c) => return c,
+    };
+    let cores = runner::cores();
+    let jobs = args.jobs.max(1);
+    let threads = args.threads.unwrap_or((cores / jobs).max(1));
+    if jobs * threads > cores && !args.oversubscribe {
+        return bad_input(&[format!(
+            "--jobs {jobs} x --threads {threads} = {} is more than the {cores} cores (add --oversubscribe to allow it)",
+            jobs * threads
+        )]);
+    }
+    let opts = RunOptions {
+        jobs,
+        threads,
+        only: args.only,
+        fail_fast: args.fail_fast,
+        retry_failed: args.retry_failed,
+        out: args.out,
+        progress: !args.quiet,
+    };
+    match plan::run_experiment(&exp, &opts) {
+        Ok(r) => {
+            eprintln!(
+                "{}: {} done, {} unstable, {} failed, {} stopped this time; {} already recorded",
+                exp.name, r.done, r.unstable, r.failed, r.stopped, r.skipped
+            );
+            if r.any_not_done() {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn status(args: ExpandArgs) -> ExitCode {
+    let exp = match load(&args.manifest) {
+        Ok(e) => e,
+        Err(c) => return c,
+    };
+    let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
+    let mut lines = String::new();
+    for r in &exp.runs {
+        let st = plan::run_state(&record::run_dir(&args.out, &exp.name, &r.id));
+        *counts.entry(st.name()).or_default() += 1;
+        match &st {
+            RunState::Unstable(why) | RunState::Failed(why) | RunState::Stopped(why) => {
+                lines.push_str(&format!("  {} {} {}: {why}\n", r.id, r.label, st.name()))
+            }
+            RunState::Running(pid) => {
+                lines.push_str(&format!("  {} {} running (pid {pid})\n", r.id, r.label))
+            }
+            _ => {}
+        }
+    }
+    let mut text = format!("{}: {} runs\n", exp.name, exp.runs.len());
+    for s in [
+        "pending",
+        "interrupted",
+        "running",
+        "done",
+        "unstable",
+        "failed",
+        "stopped",
+    ] {
+        text.push_str(&format!(
+            "  {s:<12} {}\n",
+            counts.get(s).copied().unwrap_or(0)
+        ));
+    }
+    text.push_str(&lines);
+    emit(&text);
+    ExitCode::SUCCESS
+}
+
+fn simulate(args: SimulateArgs) -> ExitCode {
+    let p = match args.params.resolve() {
+        Ok(p) => p,
+        Err(e) => return bad_input(&[e]),
+    };
+    let errs = p.validate();
+    if !errs.is_empty() {
+        return bad_input(&errs);
+    }
+    let threads = args.threads.unwrap_or_else(runner::cores).max(1);
+    let spec = RunSpec::from_params(
+        p,
+        Recording {
+            frames: vec![],
+            fields: vec![],
+        },
+    );
+    let exp = Experiment {
+        name: "simulate".into(),
+        description: "one run from the flags of harness simulate".into(),
+        file: "<flags>".into(),
+        axes: vec![],
+        runs: vec![spec.clone()],
+    };
+    let dir = record::run_dir(&args.out, &exp.name, &spec.id);
+    if args.force {
+        let _ = std::fs::remove_file(dir.join("run.json"));
+    }
+    let opts = RunOptions {
+        jobs: 1,
+        threads,
+        only: vec![],
+        fail_fast: false,
+        retry_failed: true,
+        out: args.out.clone(),
+        progress: args.summary == SummaryFormat::Text,
+    };
+    if let Err(e) = plan::run_experiment(&exp, &opts) {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    let record: serde_json::Value = match std::fs::read_to_string(dir.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+    {
+        Some(v) => v,
+        None => {
+            eprintln!("error: the run left no run.json in {}", dir.display());
+            return ExitCode::from(1);
+        }
+    };
+    let mut summary = record["summary"].clone();
+    if summary.is_null() {
+        summary = serde_json::json!({ "status": record["status"], "reason": record["reason"] });
+    }
+    summary["run_id"] = record["run_id"].clone();
+    summary["records"] = serde_json::Value::String(dir.display().to_string());
+    match args.summary {
+        SummaryFormat::Json => emit(&format!("{summary}\n")),
+        SummaryFormat::Text => emit(&single::summary_text(&summary)),
+    }
+    if record["status"] == "done" {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.verb {
-        Verb::Simulate(args) => {
-            let p = match args.params.resolve() {
-                Ok(p) => p,
-                Err(e) => return bad_input(&[e]),
-            };
-            let threads = runner::init_threads(args.threads);
-            let mut file = match &args.series {
-                Some(path) => match std::fs::File::create(path) {
-                    Ok(f) => Some(std::io::BufWriter::new(f)),
-                    Err(e) => return bad_input(&[format!("{}: {e}", path.display())]),
-                },
-                None => None,
-            };
-            let progress = args.summary == SummaryFormat::Text;
-            let series = file.as_mut().map(|f| f as &mut dyn Write);
-            let res = match simulate::run(&p, threads, series, progress) {
-                Ok(r) => r,
-                Err(errs) => return bad_input(&errs),
-            };
-            if let Some(mut f) = file
-                && let Err(e) = f.flush()
-            {
-                eprintln!("error: writing the series: {e}");
-                return ExitCode::from(1);
-            }
-            match args.summary {
-                SummaryFormat::Json => emit(&format!("{}\n", res.summary_json())),
-                SummaryFormat::Text => emit(&res.summary_text()),
-            }
-            if res.status_name() == "done" {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(1)
-            }
-        }
+        Verb::Expand(a) => expand(a),
+        Verb::Run(a) => run(a),
+        Verb::Status(a) => status(a),
+        Verb::Simulate(a) => simulate(a),
         Verb::Params(args) => {
             let text = if args.markdown {
                 Params::markdown_table()

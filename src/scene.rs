@@ -45,6 +45,7 @@ pub struct Built {
 pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm>> {
     let mut t: Vec<Box<dyn ForceTerm>> = Vec::new();
     let (n1, n2) = (p.lj_n1 as i32, p.lj_n2 as i32);
+    let lj_scale = lj_scale(p);
     if p.term_pressure {
         t.push(Box::new(SphPressure));
     }
@@ -57,7 +58,7 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
     if p.term_repulsion && p.lj_repulsion_n_m > 0.0 {
         t.push(Box::new(LjRepulsion {
             form: LjForm {
-                f0: p.lj_repulsion_n_m,
+                f0: p.lj_repulsion_n_m * lj_scale,
                 r0,
                 n1,
                 n2,
@@ -67,7 +68,7 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
     if p.term_attraction && p.lj_attraction_n_m > 0.0 {
         t.push(Box::new(LjAttraction {
             form: LjForm {
-                f0: p.lj_attraction_n_m,
+                f0: p.lj_attraction_n_m * lj_scale,
                 r0,
                 n1,
                 n2,
@@ -102,6 +103,15 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
         }));
     }
     t
+}
+
+/// The factor on the wall-fluid LJ strengths (1 unless `lj-resolution-scaling`).
+pub fn lj_scale(p: &Params) -> f64 {
+    if p.lj_resolution_scaling {
+        (2067.0 / p.n_wall as f64).powf(1.5)
+    } else {
+        1.0
+    }
 }
 
 /// One cell at the origin: the paper's single-cell scene.

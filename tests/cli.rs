@@ -6,6 +6,13 @@ fn harness() -> Command {
     Command::new(env!("CARGO_BIN_EXE_harness"))
 }
 
+/// `harness simulate` writing its records into a fresh temporary folder.
+fn simulate(out: &tempfile::TempDir) -> Command {
+    let mut c = harness();
+    c.args(["simulate", "--out"]).arg(out.path());
+    c
+}
+
 const SMALL: &[&str] = &[
     "--n-wall",
     "300",
@@ -61,9 +68,10 @@ fn bad_values_exit_with_status_2_and_name_the_key() {
 }
 
 #[test]
-fn simulate_prints_one_json_summary() {
-    let out = harness()
-        .args(["simulate", "--summary", "json"])
+fn simulate_prints_one_json_summary_and_records_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = simulate(&dir)
+        .args(["--summary", "json"])
         .args(SMALL)
         .output()
         .unwrap();
@@ -90,13 +98,33 @@ fn simulate_prints_one_json_summary() {
     assert_eq!(v["status"], "done", "{v}");
     assert!(v["reason"].is_null());
     assert!(out.status.success());
+    // a one-run experiment: its records are where the summary says
+    let records = std::path::PathBuf::from(v["records"].as_str().unwrap());
+    for f in [
+        "run.json",
+        "series.parquet",
+        "states.parquet",
+        "frames.parquet",
+    ] {
+        assert!(records.join(f).exists(), "{f} missing");
+    }
+    // the same flags again: already done, nothing simulated, the same summary
+    let again = simulate(&dir)
+        .args(["--summary", "json"])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(w["mce_percent"], v["mce_percent"]);
+    assert_eq!(w["wall_seconds"], v["wall_seconds"], "re-simulated");
 }
 
 #[test]
 fn a_step_above_the_damping_limit_ends_unstable_with_a_reason_and_no_nan() {
     // dt = 40 ns is 3x the damping limit of this coarse mesh (13 ns) and above the acoustic one
-    let out = harness()
-        .args(["simulate", "--summary", "json", "--dt", "4e-8"])
+    let dir = tempfile::tempdir().unwrap();
+    let out = simulate(&dir)
+        .args(["--summary", "json", "--dt", "4e-8"])
         .args(SMALL)
         .output()
         .unwrap();

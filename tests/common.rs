@@ -13,12 +13,9 @@ pub fn small_params(n_wall: usize, n_fluid: usize) -> Params {
     // h = 0.8954 x the fluid placement spacing keeps ~17 neighbours (physics.md 0.8)
     let spacing = (4.0 / 3.0 * std::f64::consts::PI * (72e-6f64).powi(3) / n_fluid as f64).cbrt();
     p.smoothing_length_m = 0.8954 * spacing;
-    // The published LJ strengths hold turgor at the paper's 2067-particle wall. A coarser wall has
-    // larger mesh holes and carries more load per particle, so scale f_0 with the cube of the
-    // ideal edge length (l ~ N_w^(-1/2)) to keep the barrier's penetration depth the same.
-    let scale = (2067.0 / n_wall as f64).powf(1.5).max(1.0);
-    p.lj_repulsion_n_m *= scale;
-    p.lj_attraction_n_m *= scale;
+    // The published LJ strengths hold turgor at the paper's 2067-particle wall; a coarser wall has
+    // larger holes and more load per particle (it leaks at 500 without this).
+    p.lj_resolution_scaling = n_wall < 2067;
     p
 }
 

@@ -297,6 +297,10 @@ params! {
     lj_n2: usize = 6, "lj-n2", "-";
     /// Wall-fluid LJ r_0 as a multiple of the measured mean wall-bond length (physics.md 0.5 item 1).
     wall_fluid_r0_edges: f64 = 1.0, "wall-fluid-r0", "mean edges";
+    /// Scale the wall-fluid LJ strengths by (2067 / N_w)^(3/2), i.e. with the cube of the wall's
+    /// edge length, so a coarse wall's barrier holds turgor as the paper's 2067-particle wall does
+    /// (the published f_0 let fluid through the larger holes of a 500-particle wall).
+    lj_resolution_scaling: bool = false, "lj-resolution-scaling", "-";
     /// Wall-fluid attraction cut-off as a multiple of r_0 (physics.md 2.5).
     attraction_cutoff_r0: f64 = 2.0, "attraction-cutoff", "r_0";
     /// Smoothing-length update: off (default, physics.md 0.8), per_particle or uniform (physics.md 2.13).

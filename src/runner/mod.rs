@@ -1,7 +1,14 @@
-//! Running simulations: `simulate` (one inflation from flags). The plan executor of manifests
-//! comes here too.
+//! Running simulations: one run (`single`), one run with its records (`execute`), and the plan
+//! executor over a manifest's grid (`plan`).
 
-pub mod simulate;
+pub mod execute;
+pub mod plan;
+pub mod single;
+
+/// Number of cores of this machine.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
 
 /// Sets the size of rayon's global pool once (None = all cores).
 pub fn init_threads(threads: Option<usize>) -> usize {

@@ -1,12 +1,13 @@
-//! `harness simulate`: one inflation of one cell from flags, timed, with a summary.
+//! One run of the inflation protocol on one cell, timed, with its summary. Both `harness
+//! simulate` and the plan executor drive runs through here; what happens to the samples (series
+//! rows, frames, a progress bar) is the caller's observer.
 
-use crate::model::inflation::{self, Outcome, Status};
+use crate::model::inflation::{self, Outcome, Sample, Status};
 use crate::model::limits::Limits;
 use crate::model::params::Params;
+use crate::model::system::System;
 use crate::scene;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::{Value, json};
-use std::io::Write;
 use std::time::Instant;
 
 pub struct SimulateResult {
@@ -21,53 +22,20 @@ pub struct SimulateResult {
     pub r0_m: f64,
     pub mean_edge_m: f64,
     pub derived: crate::model::derived::Derived,
+    /// The system as the run left it (for the last frame).
+    pub system: System,
 }
 
-/// Builds and runs the single-cell inflation. `series` receives each sample as a JSON line.
+/// Builds and runs the single-cell inflation; `observe` sees every sample and may stop the run.
 pub fn run(
     p: &Params,
     threads: usize,
-    mut series: Option<&mut dyn Write>,
-    progress: bool,
+    observe: &mut dyn FnMut(&Sample, &System) -> bool,
 ) -> Result<SimulateResult, Vec<String>> {
     let start = Instant::now();
     let mut built = scene::single_cell(p)?;
     let cfg = scene::inflation_config(p, &built);
-    let total = p.relax_time_s + p.max_time_s;
-    let bar = if progress {
-        let b = ProgressBar::new(1000);
-        b.set_style(
-            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}")
-                .expect("static template"),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    let mut write_err = None;
-    let outcome = inflation::run(&mut built.system, &cfg, &mut |s, _| {
-        bar.set_position((s.t_s / total * 1000.0) as u64);
-        bar.set_message(format!(
-            "t = {:.2} us  {:?}  P = {:.1} kPa  M = {:.4e} kg  MCE = {:+.2} %",
-            s.t_s * 1e6,
-            s.phase,
-            s.mean_pressure_pa / 1e3,
-            s.fluid_mass_kg,
-            s.mce_percent
-        ));
-        if let Some(w) = series.as_mut() {
-            let line = serde_json::to_string(s).expect("sample serialises");
-            if let Err(e) = writeln!(w, "{line}") {
-                write_err = Some(e.to_string());
-                return false;
-            }
-        }
-        true
-    });
-    bar.finish_and_clear();
-    if let Some(e) = write_err {
-        return Err(vec![format!("writing the series: {e}")]);
-    }
+    let outcome = inflation::run(&mut built.system, &cfg, observe);
     Ok(SimulateResult {
         outcome,
         limits: built.limits,
@@ -80,6 +48,7 @@ pub fn run(
         r0_m: built.r0_m,
         mean_edge_m: built.mean_edge_m,
         derived: built.derived,
+        system: built.system,
     })
 }
 
@@ -175,30 +144,30 @@ impl SimulateResult {
         v["limits"] = Value::Object(limits);
         v
     }
+}
 
-    pub fn summary_text(&self) -> String {
-        let v = self.summary_json();
-        let mut out = String::new();
-        for key in [
-            "status",
-            "reason",
-            "steady",
-            "mce_percent",
-            "mean_pressure_pa",
-            "fluid_mass_kg",
-            "fluid_mass_gain",
-            "diameter_m",
-            "roundness",
-            "steps",
-            "simulated_seconds",
-            "wall_seconds",
-            "steps_per_second",
-        ] {
-            out.push_str(&format!("{key:>18}: {}\n", v[key]));
-        }
-        for w in &self.warnings {
-            out.push_str(&format!("warning: {w}\n"));
-        }
-        out
+/// The summary as lines of text (the fields a person looks at first).
+pub fn summary_text(v: &Value) -> String {
+    let mut out = String::new();
+    for key in [
+        "status",
+        "reason",
+        "steady",
+        "mce_percent",
+        "mean_pressure_pa",
+        "fluid_mass_kg",
+        "fluid_mass_gain",
+        "diameter_m",
+        "roundness",
+        "steps",
+        "simulated_seconds",
+        "wall_seconds",
+        "steps_per_second",
+    ] {
+        out.push_str(&format!("{key:>18}: {}\n", v[key]));
     }
+    for w in v["warnings"].as_array().into_iter().flatten() {
+        out.push_str(&format!("warning: {}\n", w.as_str().unwrap_or_default()));
+    }
+    out
 }

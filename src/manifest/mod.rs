@@ -1,0 +1,73 @@
+//! Experiment manifests (TOML): file -> typed, validated experiment -> grid of runs with
+//! canonical ids. Checked in two layers: `raw` mirrors the file and rejects unknown keys and
+//! wrong types (every problem, with line and column), `resolve` turns it into runs in SI units
+//! and applies the cross-field rules. Nothing is simulated until the whole grid validates.
+
+pub mod id;
+pub mod raw;
+pub mod resolve;
+
+pub use resolve::{Experiment, FrameField, FrameTime, Recording, RunSpec};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// One problem in a manifest, located in its file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diag {
+    pub file: PathBuf,
+    pub line: usize,
+    pub col: usize,
+    /// The key at fault (dotted path).
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for Diag {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}:{}:{}: `{}`: {}",
+            self.file.display(),
+            self.line,
+            self.col,
+            self.key,
+            self.message
+        )
+    }
+}
+
+/// A value with the place in the file it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct At<T> {
+    pub v: T,
+    pub line: usize,
+    pub col: usize,
+}
+
+/// 1-based line and column of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Reads, checks and expands a manifest file.
+pub fn load(path: &Path) -> Result<Experiment, Vec<Diag>> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        vec![Diag {
+            file: path.to_path_buf(),
+            line: 0,
+            col: 0,
+            key: String::new(),
+            message: format!("cannot read the manifest: {e}"),
+        }]
+    })?;
+    load_str(path, &text)
+}
+
+/// Checks and expands manifest text (`path` names it in messages).
+pub fn load_str(path: &Path, text: &str) -> Result<Experiment, Vec<Diag>> {
+    let raw = raw::parse(path, text)?;
+    resolve::resolve(path, raw)
+}

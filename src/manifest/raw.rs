@@ -1,0 +1,382 @@
+//! Layer one: a struct that mirrors the manifest file. Unknown keys and wrong types are reported
+//! with their line and column, all of them, not just the first.
+//!
+//! ```toml
+//! name = "quickstart"                 # experiment name: runs go to runs/<name>/
+//! description = "..."
+//! [base]                              # the base run
+//! scene = "single"
+//! protocol = "inflation"
+//! material = "apple"
+//! [base.params]                       # any key of `harness params`, SI units or "6.8 um"
+//! n-wall = 300
+//! [recording]
+//! every = 100                         # steps between series samples
+//! frames = ["start", 5e-6, "end"]     # particle frames at these simulated times [s]
+//! fields = ["velocity", "pressure"]   # extra particle fields in frames
+//! [grid.product]                      # Cartesian product axes
+//! permeability = [2.5e-5, 2.5e-6]
+//! [[grid.zip]]                        # axes that vary together
+//! n-wall = [300, 500]
+//! n-fluid = [400, 700]
+//! [grid.ablations]                    # named sets of force terms switched off
+//! full = []
+//! no-contraction = ["contraction"]
+//! [[grid.exclude]]                    # leave out combinations matching all of these
+//! permeability = 2.5e-5
+//! n-wall = 500
+//! ```
+
+use super::{At, Diag, line_col};
+use std::path::Path;
+use toml::de::{DeTable, DeValue};
+
+/// A scalar as written in the file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RawValue {
+    Int(i64),
+    Float(f64),
+    Bool(bool),
+    Str(String),
+}
+
+impl RawValue {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            RawValue::Int(_) => "integer",
+            RawValue::Float(_) => "float",
+            RawValue::Bool(_) => "boolean",
+            RawValue::Str(_) => "string",
+        }
+    }
+}
+
+pub type Entries = Vec<(At<String>, At<RawValue>)>;
+pub type Axes = Vec<(At<String>, Vec<At<RawValue>>)>;
+
+#[derive(Clone, Debug, Default)]
+pub struct RawManifest {
+    pub name: Option<At<String>>,
+    pub description: Option<String>,
+    pub scene: Option<At<String>>,
+    pub protocol: Option<At<String>>,
+    pub material: Option<At<String>>,
+    pub params: Entries,
+    pub every: Option<At<i64>>,
+    pub frames: Vec<At<RawValue>>,
+    pub fields: Vec<At<String>>,
+    pub product: Axes,
+    pub zip: Vec<At<Axes>>,
+    pub ablations: Vec<(At<String>, Vec<At<String>>)>,
+    pub exclude: Vec<At<Entries>>,
+}
+
+struct Walker<'a> {
+    file: &'a Path,
+    text: &'a str,
+    diags: Vec<Diag>,
+}
+
+type SpannedValue<'i> = toml::Spanned<DeValue<'i>>;
+
+impl<'a> Walker<'a> {
+    fn at<T>(&self, v: T, span: std::ops::Range<usize>) -> At<T> {
+        let (line, col) = line_col(self.text, span.start);
+        At { v, line, col }
+    }
+
+    fn err(&mut self, span: std::ops::Range<usize>, key: &str, message: impl Into<String>) {
+        let (line, col) = line_col(self.text, span.start);
+        self.diags.push(Diag {
+            file: self.file.to_path_buf(),
+            line,
+            col,
+            key: key.to_string(),
+            message: message.into(),
+        });
+    }
+
+    fn table<'t, 'i>(&mut self, v: &'t SpannedValue<'i>, key: &str) -> Option<&'t DeTable<'i>> {
+        match v.get_ref() {
+            DeValue::Table(t) => Some(t),
+            other => {
+                self.err(
+                    v.span(),
+                    key,
+                    format!("expected a table, found {}", other.type_str()),
+                );
+                None
+            }
+        }
+    }
+
+    fn string(&mut self, v: &SpannedValue, key: &str) -> Option<At<String>> {
+        match v.get_ref() {
+            DeValue::String(s) => Some(self.at(s.to_string(), v.span())),
+            other => {
+                self.err(
+                    v.span(),
+                    key,
+                    format!("expected a string, found {}", other.type_str()),
+                );
+                None
+            }
+        }
+    }
+
+    fn scalar(&mut self, v: &SpannedValue, key: &str) -> Option<At<RawValue>> {
+        let raw = match v.get_ref() {
+            DeValue::Integer(i) => {
+                let text = i.as_str().replace('_', "");
+                match i64::from_str_radix(
+                    text.trim_start_matches("0x")
+                        .trim_start_matches("0o")
+                        .trim_start_matches("0b"),
+                    i.radix(),
+                ) {
+                    Ok(n) => RawValue::Int(n),
+                    Err(_) => {
+                        self.err(
+                            v.span(),
+                            key,
+                            format!("integer `{}` out of range", i.as_str()),
+                        );
+                        return None;
+                    }
+                }
+            }
+            DeValue::Float(f) => match f.as_str().replace('_', "").parse::<f64>() {
+                Ok(x) if x.is_finite() => RawValue::Float(x),
+                _ => {
+                    self.err(
+                        v.span(),
+                        key,
+                        format!("`{}` is not a finite number", f.as_str()),
+                    );
+                    return None;
+                }
+            },
+            DeValue::Boolean(b) => RawValue::Bool(*b),
+            DeValue::String(s) => RawValue::Str(s.to_string()),
+            other => {
+                self.err(
+                    v.span(),
+                    key,
+                    format!(
+                        "expected a number, string or boolean, found {}",
+                        other.type_str()
+                    ),
+                );
+                return None;
+            }
+        };
+        Some(self.at(raw, v.span()))
+    }
+
+    fn array<'t, 'i>(
+        &mut self,
+        v: &'t SpannedValue<'i>,
+        key: &str,
+    ) -> Option<&'t [SpannedValue<'i>]> {
+        match v.get_ref() {
+            DeValue::Array(a) => Some(a.as_ref()),
+            other => {
+                self.err(
+                    v.span(),
+                    key,
+                    format!("expected an array, found {}", other.type_str()),
+                );
+                None
+            }
+        }
+    }
+
+    fn entries(&mut self, t: &DeTable, prefix: &str) -> Entries {
+        let mut out = Vec::new();
+        for (k, v) in t {
+            let key = format!("{prefix}.{}", k.get_ref());
+            if let Some(val) = self.scalar(v, &key) {
+                out.push((self.at(k.get_ref().to_string(), k.span()), val));
+            }
+        }
+        out
+    }
+
+    fn axes(&mut self, t: &DeTable, prefix: &str) -> Axes {
+        let mut out = Vec::new();
+        for (k, v) in t {
+            let key = format!("{prefix}.{}", k.get_ref());
+            let Some(items) = self.array(v, &key) else {
+                continue;
+            };
+            let values: Vec<At<RawValue>> =
+                items.iter().filter_map(|x| self.scalar(x, &key)).collect();
+            if items.is_empty() {
+                self.err(v.span(), &key, "an axis needs at least one value");
+            }
+            out.push((self.at(k.get_ref().to_string(), k.span()), values));
+        }
+        out
+    }
+
+    fn unknown(&mut self, k: &toml::Spanned<toml::de::DeString>, prefix: &str, allowed: &[&str]) {
+        let key = if prefix.is_empty() {
+            k.get_ref().to_string()
+        } else {
+            format!("{prefix}.{}", k.get_ref())
+        };
+        self.err(
+            k.span(),
+            &key,
+            format!("unknown key; expected one of: {}", allowed.join(", ")),
+        );
+    }
+}
+
+/// Parses the manifest text into the mirror struct.
+pub fn parse(file: &Path, text: &str) -> Result<RawManifest, Vec<Diag>> {
+    let mut w = Walker {
+        file,
+        text,
+        diags: Vec::new(),
+    };
+    let (doc, errors) = DeTable::parse_recoverable(text);
+    for e in &errors {
+        let span = e.span().unwrap_or(0..0);
+        w.err(span, "", format!("TOML syntax: {}", e.message()));
+    }
+    if !errors.is_empty() {
+        return Err(w.diags);
+    }
+    let mut m = RawManifest::default();
+    const TOP: &[&str] = &["name", "description", "base", "recording", "grid"];
+    for (k, v) in doc.get_ref() {
+        match k.get_ref().as_ref() {
+            "name" => m.name = w.string(v, "name"),
+            "description" => m.description = w.string(v, "description").map(|s| s.v),
+            "base" => {
+                let Some(t) = w.table(v, "base") else {
+                    continue;
+                };
+                for (bk, bv) in t {
+                    match bk.get_ref().as_ref() {
+                        "scene" => m.scene = w.string(bv, "base.scene"),
+                        "protocol" => m.protocol = w.string(bv, "base.protocol"),
+                        "material" => m.material = w.string(bv, "base.material"),
+                        "params" => {
+                            if let Some(pt) = w.table(bv, "base.params") {
+                                m.params = w.entries(pt, "base.params");
+                            }
+                        }
+                        _ => w.unknown(bk, "base", &["scene", "protocol", "material", "params"]),
+                    }
+                }
+            }
+            "recording" => {
+                let Some(t) = w.table(v, "recording") else {
+                    continue;
+                };
+                for (rk, rv) in t {
+                    match rk.get_ref().as_ref() {
+                        "every" => {
+                            if let Some(s) = w.scalar(rv, "recording.every") {
+                                match s.v {
+                                    RawValue::Int(n) => {
+                                        m.every = Some(At {
+                                            v: n,
+                                            line: s.line,
+                                            col: s.col,
+                                        })
+                                    }
+                                    other => w.err(
+                                        rv.span(),
+                                        "recording.every",
+                                        format!(
+                                            "expected an integer number of steps, found {}",
+                                            other.kind()
+                                        ),
+                                    ),
+                                }
+                            }
+                        }
+                        "frames" => {
+                            if let Some(items) = w.array(rv, "recording.frames") {
+                                m.frames = items
+                                    .iter()
+                                    .filter_map(|x| w.scalar(x, "recording.frames"))
+                                    .collect();
+                            }
+                        }
+                        "fields" => {
+                            if let Some(items) = w.array(rv, "recording.fields") {
+                                m.fields = items
+                                    .iter()
+                                    .filter_map(|x| w.string(x, "recording.fields"))
+                                    .collect();
+                            }
+                        }
+                        _ => w.unknown(rk, "recording", &["every", "frames", "fields"]),
+                    }
+                }
+            }
+            "grid" => {
+                let Some(t) = w.table(v, "grid") else {
+                    continue;
+                };
+                for (gk, gv) in t {
+                    match gk.get_ref().as_ref() {
+                        "product" => {
+                            if let Some(pt) = w.table(gv, "grid.product") {
+                                m.product = w.axes(pt, "grid.product");
+                            }
+                        }
+                        "zip" => {
+                            let Some(items) = w.array(gv, "grid.zip") else {
+                                continue;
+                            };
+                            for item in items {
+                                if let Some(zt) = w.table(item, "grid.zip") {
+                                    let axes = w.axes(zt, "grid.zip");
+                                    m.zip.push(w.at(axes, item.span()));
+                                }
+                            }
+                        }
+                        "ablations" => {
+                            let Some(at) = w.table(gv, "grid.ablations") else {
+                                continue;
+                            };
+                            for (ak, av) in at {
+                                let key = format!("grid.ablations.{}", ak.get_ref());
+                                let Some(items) = w.array(av, &key) else {
+                                    continue;
+                                };
+                                let terms =
+                                    items.iter().filter_map(|x| w.string(x, &key)).collect();
+                                m.ablations
+                                    .push((w.at(ak.get_ref().to_string(), ak.span()), terms));
+                            }
+                        }
+                        "exclude" => {
+                            let Some(items) = w.array(gv, "grid.exclude") else {
+                                continue;
+                            };
+                            for item in items {
+                                if let Some(et) = w.table(item, "grid.exclude") {
+                                    let e = w.entries(et, "grid.exclude");
+                                    m.exclude.push(w.at(e, item.span()));
+                                }
+                            }
+                        }
+                        _ => w.unknown(gk, "grid", &["product", "zip", "ablations", "exclude"]),
+                    }
+                }
+            }
+            _ => w.unknown(k, "", TOP),
+        }
+    }
+    if w.diags.is_empty() {
+        Ok(m)
+    } else {
+        Err(w.diags)
+    }
+}

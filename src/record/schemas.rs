@@ -1,0 +1,132 @@
+//! The documented schemas of every Parquet file a run writes. README.md's output reference is
+//! these tables; `harness schema` prints them.
+
+use super::table::{ColumnDoc, Kind, columns};
+
+/// `series.parquet`: the time series, one row per sample and cell.
+pub const SERIES: &[ColumnDoc] = columns! {
+    "run_id" Str "-" "run id";
+    "t_s" F64 "s" "simulated time";
+    "step" U64 "-" "time step";
+    "phase" Str "-" "relax (flux off) or inflate";
+    "cell" U64 "-" "cell index";
+    "fluid_mass_kg" F64 "kg" "fluid mass of the cell";
+    "transferred_mass_kg" F64 "kg" "mass that crossed the wall so far";
+    "mean_pressure_pa" F64 "Pa" "mass-weighted mean fluid pressure";
+    "volume_m3" F64 "m^3" "volume enclosed by the wall";
+    "wall_area_m2" F64 "m^2" "wall surface area";
+    "kinetic_energy_j" F64 "J" "kinetic energy of all particles";
+    "wall_rg_m" F64 "m" "radius of gyration of the wall";
+    "wall_radius_m" F64 "m" "mean distance of wall particles from their centroid";
+    "fluid_radius_m" F64 "m" "fluid boundary radius R_f (outermost 10 % of fluid)";
+    "hoop_model_n" F64 "N" "spring force across the equatorial planes (mean of x, y, z)";
+    "hoop_theory_n" F64 "N" "P pi R_f^2";
+    "mce_percent" F64 "%" "model consistency error (headline)";
+    "mce_wall_radius_percent" F64 "%" "MCE with the wall radius";
+    "mce_prescribed_percent" F64 "%" "MCE with the prescribed turgor";
+    "mean_neighbours" F64 "-" "mean fluid neighbours within 2h";
+    "min_neighbours" U64 "-" "fewest fluid neighbours of any fluid particle";
+    "min_wall_fluid_over_r0" F64 "-" "closest wall-fluid distance / r_0";
+    "mean_h_m" F64 "m" "mean smoothing length";
+};
+
+/// `states.parquet`: one row per (dryness state, cell) at steady state.
+pub const STATES: &[ColumnDoc] = columns! {
+    "run_id" Str "-" "run id";
+    "state" U64 "-" "dryness state index (0 = fresh)";
+    "x_over_x0" F64 "-" "moisture content X/X0";
+    "turgor_target_pa" F64 "Pa" "prescribed turgor P_T(X)";
+    "cell" U64 "-" "cell index";
+    "area_m2" F64 "m^2" "projected silhouette area A (mean of x, y, z views)";
+    "perimeter_m" F64 "m" "silhouette perimeter P";
+    "diameter_m" F64 "m" "equivalent diameter D = sqrt(4A/pi)";
+    "roundness" F64 "-" "R = 4 pi A / P^2";
+    "area_ratio" F64 "-" "A/A0 (fresh state = 1)";
+    "diameter_ratio" F64 "-" "D/D0";
+    "roundness_ratio" F64 "-" "R/R0";
+    "mce_percent" F64 "%" "MCE, mean over the last steady window";
+    "mean_pressure_pa" F64 "Pa" "mean fluid pressure, window mean";
+    "fluid_mass_kg" F64 "kg" "fluid mass, window mean";
+    "volume_m3" F64 "m^3" "enclosed volume, window mean";
+    "steady" Bool "-" "whether the steady-state test passed";
+    "time_to_steady_s" F64 "s" "simulated time the state took to become steady (null: never)";
+    "wall_seconds" F64 "s" "wall-clock time of the run up to this state";
+};
+
+/// `frames.parquet`: particle frames; the optional columns are present only when asked for.
+pub const FRAMES: &[ColumnDoc] = columns! {
+    "run_id" Str "-" "run id";
+    "frame" U64 "-" "frame index";
+    "t_s" F64 "s" "simulated time of the frame";
+    "particle" U64 "-" "particle index within its kind";
+    "cell" U64 "-" "cell index";
+    "kind" Str "-" "wall or fluid";
+    "x_m" F64 "m" "position x";
+    "y_m" F64 "m" "position y";
+    "z_m" F64 "m" "position z";
+};
+
+/// Optional frame columns, by the recording field that asks for them.
+pub const FRAME_FIELDS: &[(&str, &[ColumnDoc])] = &[
+    (
+        "velocity",
+        columns! {
+            "vx_m_s" F64 "m/s" "velocity x";
+            "vy_m_s" F64 "m/s" "velocity y";
+            "vz_m_s" F64 "m/s" "velocity z";
+        },
+    ),
+    (
+        "density",
+        columns! { "rho_kg_m3" F64 "kg/m^3" "SPH density (fluid; null for wall)"; },
+    ),
+    (
+        "pressure",
+        columns! { "p_pa" F64 "Pa" "EOS pressure (fluid; null for wall)"; },
+    ),
+    ("mass", columns! { "m_kg" F64 "kg" "particle mass"; }),
+    (
+        "smoothing_length",
+        columns! { "h_m" F64 "m" "smoothing length (fluid; null for wall)"; },
+    ),
+];
+
+/// The fixed columns of `plan.parquet` (then one `p_<key>` column per parameter, `-` as `_`,
+/// typed float64, uint64, bool or string as the parameter is).
+pub const PLAN: &[ColumnDoc] = columns! {
+    "run_id" Str "-" "run id";
+    "label" Str "-" "readable label: the axis values of the run";
+    "scene" Str "-" "scene";
+    "protocol" Str "-" "protocol";
+    "material" Str "-" "material parameter set";
+    "ablation" Str "-" "ablation name (null when the grid has none)";
+    "varying" Str "-" "axis=value pairs of the run, space separated";
+};
+
+/// The kind of the `p_<key>` column of a parameter.
+pub fn param_kind(value_text: &str, choices: &[&str]) -> Kind {
+    if choices == ["true", "false"] {
+        Kind::Bool
+    } else if !choices.is_empty() {
+        Kind::Str
+    } else if value_text.contains(['e', '.']) {
+        Kind::F64
+    } else {
+        Kind::U64
+    }
+}
+
+/// Markdown table of a schema.
+pub fn markdown(schema: &[ColumnDoc]) -> String {
+    let mut s = String::from("| column | type | unit | meaning |\n|---|---|---|---|\n");
+    for c in schema {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            c.name,
+            c.kind.name(),
+            c.unit,
+            c.doc
+        ));
+    }
+    s
+}

@@ -1,0 +1,360 @@
+//! One run of a plan: simulate, then publish its records. Files appear under their final names
+//! only when complete and `run.json` (whose `status` says the run is over) is written last, so a
+//! run killed at any moment leaves nothing a reader could mistake for a finished one.
+
+use crate::manifest::{FrameField, FrameTime, RunSpec};
+use crate::model::inflation::{Sample, Status};
+use crate::model::system::System;
+use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, STATES};
+use crate::record::table::{Table, Values};
+use crate::record::{self, provenance};
+use crate::runner::single;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    Done,
+    Unstable,
+    /// An error or a panic: no result.
+    Failed,
+    /// Stopped by a budget or an interrupt before it finished.
+    Stopped,
+}
+
+impl RunStatus {
+    pub fn name(self) -> &'static str {
+        match self {
+            RunStatus::Done => "done",
+            RunStatus::Unstable => "unstable",
+            RunStatus::Failed => "failed",
+            RunStatus::Stopped => "stopped",
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Execution {
+    pub status: RunStatus,
+    pub reason: Option<String>,
+    /// The summary object (as `harness simulate --summary json` prints it).
+    pub summary: Value,
+}
+
+/// What the caller is told while a run goes on.
+pub type Progress<'a> = &'a (dyn Fn(&Sample) + Sync);
+
+pub struct Context<'a> {
+    pub experiment: &'a str,
+    pub manifest: &'a Path,
+    pub out: &'a Path,
+    pub threads: usize,
+    pub jobs: usize,
+}
+
+pub fn run_dir(ctx: &Context, spec: &RunSpec) -> PathBuf {
+    record::run_dir(ctx.out, ctx.experiment, &spec.id)
+}
+
+/// Runs `spec` on its own pool of `ctx.threads` threads and writes its records.
+pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
+    let dir = run_dir(ctx, spec);
+    let started_at = provenance::now_rfc3339();
+    let clock = Instant::now();
+    if let Err(e) = prepare(&dir, &started_at) {
+        return failed(format!("cannot prepare {}: {e}", dir.display()));
+    }
+    let tids = Arc::new(Mutex::new(Vec::new()));
+    let tids_in = tids.clone();
+    let pool = match rayon::ThreadPoolBuilder::new()
+        .num_threads(ctx.threads.max(1))
+        .start_handler(move |_| {
+            if let Some(t) = provenance::thread_id() {
+                tids_in.lock().expect("tid list").push(t);
+            }
+        })
+        .build()
+    {
+        Ok(p) => p,
+        Err(e) => return failed(format!("cannot start {} threads: {e}", ctx.threads)),
+    };
+    let metadata = metadata(ctx, spec);
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        pool.install(|| simulate_and_record(ctx, spec, &dir, &metadata, progress))
+    }));
+    let cpu: f64 = tids
+        .lock()
+        .map(|t| t.iter().map(|&id| provenance::thread_cpu_seconds(id)).sum())
+        .unwrap_or(0.0);
+    drop(pool);
+    let exec = match result {
+        Ok(Ok(e)) => e,
+        Ok(Err(msg)) => failed(msg),
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            failed(format!("panicked: {msg}"))
+        }
+    };
+    let record = json!({
+        "schema_version": crate::manifest::id::SCHEMA_VERSION,
+        "run_id": spec.id,
+        "label": spec.label,
+        "experiment": ctx.experiment,
+        "manifest": ctx.manifest.display().to_string(),
+        "scene": spec.scene.name(),
+        "protocol": spec.protocol.name(),
+        "material": spec.material,
+        "ablation": spec.ablation,
+        "varying": Value::Null,
+        "params": spec.params.entries().into_iter().map(|(k, v)| (k.to_string(), Value::String(v))).collect::<serde_json::Map<_, _>>(),
+        "recording": serde_json::to_value(&spec.recording).expect("recording serialises"),
+        "code_version": provenance::CODE_VERSION,
+        "git_rev": provenance::GIT_REV,
+        "git_dirty": provenance::GIT_DIRTY == "true",
+        "host": provenance::host(),
+        "threads": ctx.threads,
+        "jobs": ctx.jobs,
+        "started_at": started_at,
+        "ended_at": provenance::now_rfc3339(),
+        "wall_seconds": clock.elapsed().as_secs_f64(),
+        "cpu_seconds": cpu,
+        "summary": exec.summary,
+        // written last: the status says the run is over
+        "status": exec.status.name(),
+        "reason": exec.reason,
+    });
+    if let Err(e) = record::publish_json(&dir.join("run.json"), &fix_varying(record, spec)) {
+        return failed(format!("cannot write run.json: {e}"));
+    }
+    let _ = std::fs::remove_file(dir.join(RUNNING));
+    exec
+}
+
+/// `varying` as an object of axis -> value text.
+fn fix_varying(mut record: Value, spec: &RunSpec) -> Value {
+    let m: serde_json::Map<String, Value> = spec
+        .varying
+        .iter()
+        .map(|(k, v)| (k.clone(), Value::String(v.clone())))
+        .collect();
+    record["varying"] = Value::Object(m);
+    record
+}
+
+/// Marker of a run in progress (removed when run.json is written).
+pub const RUNNING: &str = "running.json";
+
+/// Clears what an interrupted attempt left and marks the run as running.
+fn prepare(dir: &Path, started_at: &str) -> std::io::Result<()> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir)?;
+    }
+    std::fs::create_dir_all(dir)?;
+    record::publish_json(
+        &dir.join(RUNNING),
+        &json!({ "pid": std::process::id(), "host": provenance::host(), "started_at": started_at }),
+    )
+}
+
+fn failed(reason: String) -> Execution {
+    Execution {
+        status: RunStatus::Failed,
+        reason: Some(reason),
+        summary: Value::Null,
+    }
+}
+
+fn metadata(ctx: &Context, spec: &RunSpec) -> Vec<(String, String)> {
+    let params: serde_json::Map<String, Value> = spec
+        .params
+        .entries()
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), Value::String(v)))
+        .collect();
+    vec![
+        ("cellsph.run_id".into(), spec.id.clone()),
+        ("cellsph.label".into(), spec.label.clone()),
+        ("cellsph.experiment".into(), ctx.experiment.to_string()),
+        (
+            "cellsph.schema_version".into(),
+            crate::manifest::id::SCHEMA_VERSION.to_string(),
+        ),
+        ("cellsph.params".into(), Value::Object(params).to_string()),
+        ("cellsph.git_rev".into(), provenance::GIT_REV.to_string()),
+    ]
+}
+
+/// Frame columns for the fields a recording asks for.
+fn frame_schema(fields: &[FrameField]) -> Vec<crate::record::table::ColumnDoc> {
+    let mut s = FRAMES.to_vec();
+    for f in fields {
+        if let Some((_, cols)) = FRAME_FIELDS.iter().find(|(n, _)| *n == f.name()) {
+            s.extend_from_slice(cols);
+        }
+    }
+    s
+}
+
+/// Appends one frame of every particle to `t`.
+fn push_frame(t: &mut Table, run_id: &str, frame: u64, sys: &System, fields: &[FrameField]) {
+    let s = &sys.state;
+    let (nw, nf) = (s.n_wall(), s.n_fluid());
+    let n = nw + nf;
+    let pos = |i: usize| {
+        if i < nw {
+            s.wall.x[i]
+        } else {
+            s.fluid.x[i - nw]
+        }
+    };
+    let vel = |i: usize| {
+        if i < nw {
+            s.wall.v[i]
+        } else {
+            s.fluid.v[i - nw]
+        }
+    };
+    let fluid = |i: usize, v: &[f64]| if i < nw { None } else { Some(v[i - nw]) };
+    macro_rules! fill {
+        ($col:literal, $values:ident, $f:expr) => {
+            if let Values::$values(c) = t.col_mut($col) {
+                c.extend((0..n).map($f));
+            }
+        };
+    }
+    fill!("run_id", Str, |_| Some(run_id.to_string()));
+    fill!("frame", U64, |_| Some(frame));
+    fill!("t_s", F64, |_| Some(s.t));
+    fill!("particle", U64, |i| Some(
+        if i < nw { i } else { i - nw } as u64
+    ));
+    fill!("cell", U64, |i| Some(if i < nw {
+        s.wall.cell[i]
+    } else {
+        s.fluid.cell[i - nw]
+    } as u64));
+    fill!("kind", Str, |i| Some(
+        if i < nw { "wall" } else { "fluid" }.to_string()
+    ));
+    fill!("x_m", F64, |i| Some(pos(i).x));
+    fill!("y_m", F64, |i| Some(pos(i).y));
+    fill!("z_m", F64, |i| Some(pos(i).z));
+    for f in fields {
+        match f {
+            FrameField::Velocity => {
+                fill!("vx_m_s", F64, |i| Some(vel(i).x));
+                fill!("vy_m_s", F64, |i| Some(vel(i).y));
+                fill!("vz_m_s", F64, |i| Some(vel(i).z));
+            }
+            FrameField::Density => fill!("rho_kg_m3", F64, |i| fluid(i, &s.fluid.rho)),
+            FrameField::Pressure => fill!("p_pa", F64, |i| fluid(i, &s.fluid.p)),
+            FrameField::Mass => fill!("m_kg", F64, |i| if i < nw {
+                Some(s.wall.mass)
+            } else {
+                Some(s.fluid.m[i - nw])
+            }),
+            FrameField::SmoothingLength => fill!("h_m", F64, |i| fluid(i, &s.fluid.h)),
+        }
+    }
+}
+
+fn simulate_and_record(
+    ctx: &Context,
+    spec: &RunSpec,
+    dir: &Path,
+    metadata: &[(String, String)],
+    progress: Progress,
+) -> Result<Execution, String> {
+    let threads = rayon::current_num_threads();
+    let mut series = Table::new(SERIES);
+    let fields = &spec.recording.fields;
+    let mut frames = Table::new(&frame_schema(fields));
+    let mut pending: Vec<f64> = spec
+        .recording
+        .frames
+        .iter()
+        .filter_map(|f| match f {
+            FrameTime::Start => Some(0.0),
+            FrameTime::At(t) => Some(*t),
+            FrameTime::End => None,
+        })
+        .collect();
+    pending.sort_by(f64::total_cmp);
+    pending.dedup();
+    let mut frame_no = 0u64;
+    let res = single::run(&spec.params, threads, &mut |s, sys| {
+        let mut row = serde_json::to_value(s).expect("sample serialises");
+        row["run_id"] = Value::String(spec.id.clone());
+        series.push_json(&row);
+        if s.cell == 0 {
+            while pending.first().is_some_and(|&t| s.t_s >= t * (1.0 - 1e-9)) {
+                pending.remove(0);
+                push_frame(&mut frames, &spec.id, frame_no, sys, fields);
+                frame_no += 1;
+            }
+            progress(s);
+        }
+        true
+    })
+    .map_err(|errs| errs.join("; "))?;
+    if spec.recording.frames.contains(&FrameTime::End) {
+        push_frame(&mut frames, &spec.id, frame_no, &res.system, fields);
+    }
+    let summary = res.summary_json();
+    let status = match res.outcome.status {
+        Status::Done => RunStatus::Done,
+        Status::Unstable { .. } => RunStatus::Unstable,
+        Status::Stopped { .. } => RunStatus::Stopped,
+    };
+    let mut states = Table::new(STATES);
+    if status == RunStatus::Done {
+        let o = &res.outcome;
+        let sm = &o.summary;
+        let sh = &o.shape;
+        states.push_json(&json!({
+            "run_id": spec.id,
+            "state": 0u64,
+            "x_over_x0": 1.0,
+            "turgor_target_pa": spec.params.turgor_pa,
+            "cell": 0u64,
+            "area_m2": sh.area,
+            "perimeter_m": sh.perimeter,
+            "diameter_m": sh.diameter,
+            "roundness": sh.roundness,
+            "area_ratio": 1.0,
+            "diameter_ratio": 1.0,
+            "roundness_ratio": 1.0,
+            "mce_percent": sm.mce_percent,
+            "mean_pressure_pa": sm.mean_pressure_pa,
+            "fluid_mass_kg": sm.fluid_mass_kg,
+            "volume_m3": sm.volume_m3,
+            "steady": o.steady,
+            "time_to_steady_s": o.time_to_steady_s,
+            "wall_seconds": res.wall_seconds,
+        }));
+    }
+    let io = |e: std::io::Error, what: &str| format!("cannot write {what}: {e}");
+    frames
+        .write_parquet(&dir.join("frames.parquet"), metadata)
+        .map_err(|e| io(e, "frames.parquet"))?;
+    series
+        .write_parquet(&dir.join("series.parquet"), metadata)
+        .map_err(|e| io(e, "series.parquet"))?;
+    states
+        .write_parquet(&dir.join("states.parquet"), metadata)
+        .map_err(|e| io(e, "states.parquet"))?;
+    let _ = ctx;
+    Ok(Execution {
+        status,
+        reason: res.reason(),
+        summary,
+    })
+}
