@@ -30,6 +30,8 @@ pub enum Verb {
     Bench(BenchArgs),
     /// List every model parameter with its unit, default and meaning.
     Params(ParamsArgs),
+    /// Print the columns of every Parquet file a run writes (Markdown).
+    Schema,
 }
 
 #[derive(Args, Debug)]

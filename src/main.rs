@@ -223,6 +223,29 @@ fn main() -> ExitCode {
         Verb::Run(a) => run(a),
         Verb::Status(a) => status(a),
         Verb::Simulate(a) => simulate(a),
+        Verb::Schema => {
+            use cellsph::record::schemas::{FRAME_FIELDS, FRAMES, PLAN, SERIES, STATES, markdown};
+            let mut text = String::new();
+            for (name, schema) in [
+                ("series.parquet", SERIES),
+                ("states.parquet", STATES),
+                ("frames.parquet", FRAMES),
+                ("plan.parquet", PLAN),
+            ] {
+                text.push_str(&format!("#### `{name}`\n\n{}\n", markdown(schema)));
+                if name == "frames.parquet" {
+                    text.push_str("Optional frame columns, present when `recording.fields` asks for them:\n\n");
+                    let all: Vec<_> = FRAME_FIELDS
+                        .iter()
+                        .flat_map(|(_, c)| c.iter().copied())
+                        .collect();
+                    text.push_str(&markdown(&all));
+                    text.push('\n');
+                }
+            }
+            emit(&text);
+            ExitCode::SUCCESS
+        }
         Verb::Params(args) => {
             let text = if args.markdown {
                 Params::markdown_table()

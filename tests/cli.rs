@@ -94,7 +94,7 @@ fn simulate_prints_one_json_summary_and_records_the_run() {
     }
     assert_eq!(v["n_wall"], 300);
     assert_eq!(v["n_fluid"], 400);
-    assert!(!text.contains("NaN") && !text.contains("inf"));
+    assert!(!text.contains("NaN") && !text.contains("Infinity") && !text.contains(": inf"));
     assert_eq!(v["status"], "done", "{v}");
     assert!(v["reason"].is_null());
     assert!(out.status.success());
@@ -134,7 +134,7 @@ fn a_step_above_the_damping_limit_ends_unstable_with_a_reason_and_no_nan() {
     assert_eq!(v["status"], "unstable", "{v}");
     assert!(v["reason"].as_str().unwrap().contains("step"), "{v}");
     assert!(v["unstable_step"].as_u64().unwrap() > 0);
-    assert!(!text.contains("NaN") && !text.contains("inf"));
+    assert!(!text.contains("NaN") && !text.contains("Infinity") && !text.contains(": inf"));
     let warnings = v["warnings"].to_string();
     assert!(
         warnings.contains("damping limit"),
@@ -151,6 +151,27 @@ fn readme_documents_every_parameter() {
             readme.contains(&format!("| `{}` |", info.key)),
             "README lacks parameter {}",
             info.key
+        );
+    }
+}
+
+#[test]
+fn readme_documents_every_output_column() {
+    use cellsph::record::schemas::{FRAME_FIELDS, FRAMES, PLAN, SERIES, STATES};
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let optional = FRAME_FIELDS.iter().flat_map(|(_, c)| c.iter());
+    for c in SERIES
+        .iter()
+        .chain(STATES)
+        .chain(FRAMES)
+        .chain(PLAN)
+        .chain(optional)
+    {
+        assert!(
+            readme.contains(&format!("| `{}` |", c.name)),
+            "README lacks column {}",
+            c.name
         );
     }
 }

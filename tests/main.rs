@@ -3,6 +3,8 @@
 mod cli;
 mod common;
 mod forces;
+mod harness;
 mod inflation;
+mod manifest;
 mod monitors;
 mod wall;

@@ -68,6 +68,14 @@ pub fn load(path: &Path) -> Result<Experiment, Vec<Diag>> {
 
 /// Checks and expands manifest text (`path` names it in messages).
 pub fn load_str(path: &Path, text: &str) -> Result<Experiment, Vec<Diag>> {
-    let raw = raw::parse(path, text)?;
-    resolve::resolve(path, raw)
+    let (raw, mut diags) = raw::parse(path, text)?;
+    match resolve::resolve(path, raw) {
+        Ok(exp) if diags.is_empty() => Ok(exp),
+        Ok(_) => Err(diags),
+        Err(more) => {
+            diags.extend(more);
+            diags.sort_by_key(|d| (d.line, d.col));
+            Err(diags)
+        }
+    }
 }

@@ -211,9 +211,6 @@ impl<'a> Walker<'a> {
             };
             let values: Vec<At<RawValue>> =
                 items.iter().filter_map(|x| self.scalar(x, &key)).collect();
-            if items.is_empty() {
-                self.err(v.span(), &key, "an axis needs at least one value");
-            }
             out.push((self.at(k.get_ref().to_string(), k.span()), values));
         }
         out
@@ -233,8 +230,10 @@ impl<'a> Walker<'a> {
     }
 }
 
-/// Parses the manifest text into the mirror struct.
-pub fn parse(file: &Path, text: &str) -> Result<RawManifest, Vec<Diag>> {
+/// Parses the manifest text into the mirror struct, with the problems found on the way (the
+/// struct holds what could be read, so layer two can report its problems too). A TOML syntax
+/// error is the only thing that stops it.
+pub fn parse(file: &Path, text: &str) -> Result<(RawManifest, Vec<Diag>), Vec<Diag>> {
     let mut w = Walker {
         file,
         text,
@@ -374,9 +373,5 @@ pub fn parse(file: &Path, text: &str) -> Result<RawManifest, Vec<Diag>> {
             _ => w.unknown(k, "", TOP),
         }
     }
-    if w.diags.is_empty() {
-        Ok(m)
-    } else {
-        Err(w.diags)
-    }
+    Ok((m, w.diags))
 }

@@ -265,9 +265,12 @@ fn check_axes(c: &mut Ctx, axes: &Axes, where_: &str, seen: &mut Vec<String>) ->
 }
 
 /// One dimension of the grid: a product axis, a zip group, or the ablations.
+/// (key, canonical value) assignments that one point of a dimension makes.
+type Assignments = Vec<(String, String)>;
+
 struct Dim {
-    /// (key, canonical value) assignments of each point along this dimension, and its place.
-    points: Vec<(Vec<(String, String)>, At<()>)>,
+    /// The assignments of each point along this dimension, and its place in the file.
+    points: Vec<(Assignments, At<()>)>,
 }
 
 pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {

@@ -71,7 +71,7 @@ mod tests {
     #[test]
     fn rfc3339_of_known_instants() {
         assert_eq!(rfc3339(UNIX_EPOCH), "1970-01-01T00:00:00Z");
-        let t = UNIX_EPOCH + Duration::from_secs(1_796_981_400);
+        let t = UNIX_EPOCH + Duration::from_secs(1_797_060_600);
         assert_eq!(rfc3339(t), "2026-12-12T07:30:00Z");
         let leap = UNIX_EPOCH + Duration::from_secs(951_782_400);
         assert_eq!(rfc3339(leap), "2000-02-29T00:00:00Z");

@@ -41,17 +41,17 @@ impl RunState {
 
 /// Reads a run's state from its folder.
 pub fn run_state(dir: &Path) -> RunState {
-    if let Ok(text) = std::fs::read_to_string(dir.join("run.json")) {
-        if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
-            let reason = v["reason"].as_str().unwrap_or_default().to_string();
-            return match v["status"].as_str() {
-                Some("done") => RunState::Done,
-                Some("unstable") => RunState::Unstable(reason),
-                Some("failed") => RunState::Failed(reason),
-                Some("stopped") => RunState::Stopped(reason),
-                _ => RunState::Pending,
-            };
-        }
+    if let Ok(text) = std::fs::read_to_string(dir.join("run.json"))
+        && let Ok(v) = serde_json::from_str::<serde_json::Value>(&text)
+    {
+        let reason = v["reason"].as_str().unwrap_or_default().to_string();
+        return match v["status"].as_str() {
+            Some("done") => RunState::Done,
+            Some("unstable") => RunState::Unstable(reason),
+            Some("failed") => RunState::Failed(reason),
+            Some("stopped") => RunState::Stopped(reason),
+            _ => RunState::Pending,
+        };
     }
     if let Ok(text) = std::fs::read_to_string(dir.join(RUNNING)) {
         let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();

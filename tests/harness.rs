@@ -1,0 +1,292 @@
+//! The harness keeps its promises: nothing re-runs when outputs exist, a killed run is redone and
+//! leaves no partial file behind, an unstable run does not stop the grid, and the Parquet files
+//! read back with the documented schema.
+
+use cellsph::record::schemas::{FRAMES, SERIES, STATES};
+use cellsph::record::table::{ColumnDoc, Kind};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const TINY: &str = r#"
+name = "tiny"
+[base.params]
+n-wall = 200
+n-fluid = 250
+smoothing-length = "13 um"
+lj-resolution-scaling = true
+relax-time = "1 us"
+max-time = "2 us"
+min-time = "1 us"
+[recording]
+frames = ["start", "end"]
+fields = ["velocity", "pressure"]
+"#;
+
+fn harness() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+fn write_manifest(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("m.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run(manifest: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    harness()
+        .arg("run")
+        .arg(manifest)
+        .arg("--out")
+        .arg(out)
+        .args(["--quiet", "--threads", "1"])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn run_dirs(out: &Path, exp: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(out.join(exp))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    v.sort();
+    v
+}
+
+fn read_parquet(path: &Path) -> (arrow::datatypes::SchemaRef, usize, Vec<(String, String)>) {
+    let f = std::fs::File::open(path).unwrap();
+    let b = ParquetRecordBatchReaderBuilder::try_new(f).unwrap();
+    let kv = b
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .cloned()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|k| (k.key, k.value.unwrap_or_default()))
+        .collect();
+    let schema = b.schema().clone();
+    let rows = b
+        .build()
+        .unwrap()
+        .map(|batch| batch.unwrap().num_rows())
+        .sum();
+    (schema, rows, kv)
+}
+
+fn assert_schema(path: &Path, expected: &[ColumnDoc]) -> usize {
+    let (schema, rows, kv) = read_parquet(path);
+    for c in expected {
+        let f = schema
+            .field_with_name(c.name)
+            .unwrap_or_else(|_| panic!("{}: no column {}", path.display(), c.name));
+        let want = match c.kind {
+            Kind::F64 => arrow::datatypes::DataType::Float64,
+            Kind::U64 => arrow::datatypes::DataType::UInt64,
+            Kind::Bool => arrow::datatypes::DataType::Boolean,
+            Kind::Str => arrow::datatypes::DataType::Utf8,
+        };
+        assert_eq!(
+            f.data_type(),
+            &want,
+            "{}: column {}",
+            path.display(),
+            c.name
+        );
+    }
+    assert!(
+        kv.iter().any(|(k, _)| k == "cellsph.run_id"),
+        "run id in the file metadata"
+    );
+    assert!(
+        kv.iter()
+            .any(|(k, v)| k == "cellsph.params" && v.contains("n-wall"))
+    );
+    rows
+}
+
+#[test]
+fn a_grid_runs_records_and_a_second_run_simulates_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_manifest(
+        dir.path(),
+        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\n"),
+    );
+    let out = dir.path().join("runs");
+    let first = run(&m, &out, &["--jobs", "2", "--oversubscribe"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let runs = run_dirs(&out, "tiny");
+    assert_eq!(runs.len(), 2);
+    for r in &runs {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(r.join("run.json")).unwrap()).unwrap();
+        assert_eq!(rec["status"], "done");
+        for key in [
+            "git_rev",
+            "host",
+            "threads",
+            "started_at",
+            "ended_at",
+            "wall_seconds",
+            "cpu_seconds",
+            "params",
+        ] {
+            assert!(!rec[key].is_null(), "run.json lacks {key}");
+        }
+        assert!(rec["cpu_seconds"].as_f64().unwrap() > 0.0);
+        let n_series = assert_schema(&r.join("series.parquet"), SERIES);
+        assert!(n_series > 10);
+        assert_eq!(assert_schema(&r.join("states.parquet"), STATES), 1);
+        let frames = assert_schema(&r.join("frames.parquet"), FRAMES);
+        assert_eq!(frames, 2 * (200 + 250), "two frames of every particle");
+        let (schema, _, _) = read_parquet(&r.join("frames.parquet"));
+        assert!(schema.field_with_name("vx_m_s").is_ok() && schema.field_with_name("p_pa").is_ok());
+        assert!(
+            schema.field_with_name("rho_kg_m3").is_err(),
+            "only the fields asked for"
+        );
+    }
+    let (plan, rows, _) = read_parquet(&out.join("tiny/plan.parquet"));
+    assert_eq!(rows, 2);
+    assert!(plan.field_with_name("p_permeability").is_ok());
+    let stamp = std::fs::metadata(runs[0].join("run.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let second = run(&m, &out, &[]);
+    assert!(second.status.success());
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        err.contains("0 done") && err.contains("2 already recorded"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::metadata(runs[0].join("run.json"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        stamp
+    );
+}
+
+#[test]
+fn an_unstable_run_does_not_stop_the_grid_and_leaves_finite_records() {
+    let dir = tempfile::tempdir().unwrap();
+    // 40 ns is twice the damping limit of a 200-particle wall: that run blows up
+    let m = write_manifest(
+        dir.path(),
+        &format!("{TINY}[grid.product]\ndt = [\"40 ns\", \"1 ns\"]\n"),
+    );
+    let out = dir.path().join("runs");
+    let res = run(&m, &out, &[]);
+    assert_eq!(
+        res.status.code(),
+        Some(1),
+        "a run that did not end done makes the exit status 1"
+    );
+    let mut statuses = Vec::new();
+    for r in run_dirs(&out, "tiny") {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(r.join("run.json")).unwrap()).unwrap();
+        statuses.push(rec["status"].as_str().unwrap().to_string());
+        if rec["status"] == "unstable" {
+            assert!(rec["reason"].as_str().unwrap().contains("step"));
+            let text = std::fs::read_to_string(r.join("run.json")).unwrap();
+            assert!(!text.contains("NaN") && !text.contains("Infinity") && !text.contains(": inf"));
+            assert!(
+                assert_schema(&r.join("series.parquet"), SERIES) > 0,
+                "the series up to the blow-up is kept"
+            );
+            assert_eq!(assert_schema(&r.join("states.parquet"), STATES), 0);
+        }
+    }
+    statuses.sort();
+    assert_eq!(statuses, ["done", "unstable"]);
+    let status = harness()
+        .arg("status")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(
+        text.contains("unstable     1") && text.contains("done         1"),
+        "{text}"
+    );
+    // recorded unstable runs are not retried unless asked
+    let again = run(&m, &out, &[]);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("2 already recorded"));
+}
+
+#[test]
+fn a_killed_run_leaves_no_complete_looking_file_and_is_redone() {
+    let dir = tempfile::tempdir().unwrap();
+    // a run of a few seconds, killed well before it ends
+    let long = TINY
+        .replace("max-time = \"2 us\"", "max-time = \"40 us\"")
+        .replace("min-time = \"1 us\"", "min-time = \"40 us\"");
+    let m = write_manifest(dir.path(), &long);
+    let out = dir.path().join("runs");
+    let mut child = harness()
+        .arg("run")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--threads", "1"])
+        .spawn()
+        .unwrap();
+    // wait for the run to start, let it go on a little, then SIGKILL it
+    let started = std::time::Instant::now();
+    let run_dir = loop {
+        let found = std::fs::read_dir(out.join("tiny")).ok().and_then(|it| {
+            it.filter_map(|e| e.ok().map(|e| e.path()))
+                .find(|p| p.join("running.json").exists())
+        });
+        if let Some(d) = found {
+            break d;
+        }
+        assert!(started.elapsed().as_secs() < 60, "the run never started");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let names: Vec<String> = std::fs::read_dir(&run_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(
+        !names
+            .iter()
+            .any(|n| n.ends_with(".parquet") || n == "run.json"),
+        "{names:?}"
+    );
+    let status = harness()
+        .arg("status")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&status.stdout).contains("interrupted  1"));
+    // the next run redoes it from the start and finishes it
+    let res = run(&m, &out, &[]);
+    assert!(
+        res.status.success(),
+        "{}",
+        String::from_utf8_lossy(&res.stderr)
+    );
+    assert!(String::from_utf8_lossy(&res.stderr).contains("1 done"));
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(rec["status"], "done");
+    assert!(!run_dir.join("running.json").exists());
+    assert_schema(&run_dir.join("series.parquet"), SERIES);
+}
