@@ -290,3 +290,32 @@ fn a_killed_run_leaves_no_complete_looking_file_and_is_redone() {
     assert!(!run_dir.join("running.json").exists());
     assert_schema(&run_dir.join("series.parquet"), SERIES);
 }
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_manifest(dir.path(), TINY);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    assert!(run(&m, &a, &[]).status.success());
+    let two = harness()
+        .arg("run")
+        .arg(&m)
+        .arg("--out")
+        .arg(&b)
+        .args(["--quiet", "--threads", "2", "--oversubscribe"])
+        .output()
+        .unwrap();
+    assert!(two.status.success());
+    let summary = |out: &Path| -> serde_json::Value {
+        let d = &run_dirs(out, "tiny")[0];
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
+        rec["summary"].clone()
+    };
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(sa["threads"], 1);
+    assert_eq!(sb["threads"], 2);
+    for key in ["mce_percent", "mean_pressure_pa", "fluid_mass_kg", "volume_m3", "area_m2", "steps"] {
+        assert_eq!(sa[key], sb[key], "{key} differs between 1 and 2 threads");
+    }
+}
