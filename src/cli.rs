@@ -118,8 +118,8 @@ pub struct BenchArgs {
     /// Timed steps (after the warm-up).
     #[arg(long, default_value_t = 200)]
     pub steps: usize,
-    /// Untimed warm-up steps.
-    #[arg(long, default_value_t = 20)]
+    /// Untimed warm-up steps (past the violent first microseconds of the placement).
+    #[arg(long, default_value_t = 2000)]
     pub warmup: usize,
     /// Worker threads (default: all cores).
     #[arg(long)]

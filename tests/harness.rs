@@ -315,7 +315,14 @@ fn results_do_not_depend_on_the_thread_count() {
     let (sa, sb) = (summary(&a), summary(&b));
     assert_eq!(sa["threads"], 1);
     assert_eq!(sb["threads"], 2);
-    for key in ["mce_percent", "mean_pressure_pa", "fluid_mass_kg", "volume_m3", "area_m2", "steps"] {
+    for key in [
+        "mce_percent",
+        "mean_pressure_pa",
+        "fluid_mass_kg",
+        "volume_m3",
+        "area_m2",
+        "steps",
+    ] {
         assert_eq!(sa[key], sb[key], "{key} differs between 1 and 2 threads");
     }
 }
