@@ -26,6 +26,10 @@ pub enum Verb {
     Status(ExpandArgs),
     /// Inflate one cell to turgor from flags (a one-run experiment) and report its MCE and state.
     Simulate(SimulateArgs),
+    /// SQL over an experiment's outputs (tables plan, runs, series, states, frames).
+    Query(QueryArgs),
+    /// Rebuild reports/<experiment>/ (README.md and SVG plots) from the outputs and data/.
+    Report(ReportArgs),
     /// Benchmark scenes: time steps and report throughput.
     Bench(BenchArgs),
     /// List every model parameter with its unit, default and meaning.
@@ -54,6 +58,47 @@ pub struct ExpandArgs {
     /// Folder the runs of experiments are written under.
     #[arg(long, default_value = "runs")]
     pub out: std::path::PathBuf,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum QueryFormat {
+    Table,
+    Csv,
+    Parquet,
+}
+
+#[derive(Args, Debug)]
+pub struct QueryArgs {
+    /// An experiment's output folder (runs/<name>) or its manifest.
+    pub path: std::path::PathBuf,
+    /// The query, e.g. "SELECT p.label, s.area_m2 FROM plan p JOIN states s USING (run_id)".
+    #[arg(long)]
+    pub sql: String,
+    /// Output as an aligned table, CSV, or Parquet (Parquet needs --output).
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: QueryFormat,
+    /// Write to this file instead of stdout.
+    #[arg(long)]
+    pub output: Option<std::path::PathBuf>,
+    /// Folder of experiment outputs, when PATH is a manifest.
+    #[arg(long, default_value = "runs")]
+    pub out: std::path::PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// Experiment manifests.
+    #[arg(required = true)]
+    pub manifests: Vec<std::path::PathBuf>,
+    /// Folder of experiment outputs.
+    #[arg(long, default_value = "runs")]
+    pub out: std::path::PathBuf,
+    /// Folder reports are written under (reports/<name>/).
+    #[arg(long, default_value = "reports")]
+    pub reports: std::path::PathBuf,
+    /// Reference data folder (experimental/*.csv, paper/published_model_results.csv).
+    #[arg(long, default_value = "data")]
+    pub data: std::path::PathBuf,
 }
 
 #[derive(Args, Debug)]

@@ -1,10 +1,12 @@
 //! cellsph: the coupled SPH + coarse-grained model of plant cells drying (Rathnayaka et al.),
 //! driven as an experiment harness. See README.md and shared/physics.md.
 
+pub mod analysis;
 pub mod bench;
 pub mod cli;
 pub mod manifest;
 pub mod model;
 pub mod record;
+pub mod report;
 pub mod runner;
 pub mod scene;

@@ -2,7 +2,10 @@
 //! 0 = every run done).
 
 use cellsph::bench;
-use cellsph::cli::{BenchScene, Cli, ExpandArgs, RunArgs, SimulateArgs, SummaryFormat, Verb};
+use cellsph::cli::{
+    BenchScene, Cli, ExpandArgs, QueryArgs, QueryFormat, ReportArgs, RunArgs, SimulateArgs,
+    SummaryFormat, Verb,
+};
 use cellsph::manifest::{self, Experiment, Recording, RunSpec};
 use cellsph::model::params::Params;
 use cellsph::record;
@@ -216,6 +219,99 @@ fn simulate(args: SimulateArgs) -> ExitCode {
     }
 }
 
+fn query(args: QueryArgs) -> ExitCode {
+    let dir = if args.path.is_file() {
+        match load(&args.path) {
+            Ok(e) => args.out.join(&e.name),
+            Err(c) => return c,
+        }
+    } else {
+        args.path.clone()
+    };
+    let outputs = match cellsph::analysis::Outputs::open(&dir) {
+        Ok(o) => o,
+        Err(e) => return bad_input(&[e]),
+    };
+    let mut df = match outputs.query(&args.sql) {
+        Ok(df) => df,
+        Err(e) => return bad_input(&[format!("query: {e}")]),
+    };
+    use polars::prelude::{CsvWriter, ParquetWriter, SerWriter};
+    let result = match (args.format, &args.output) {
+        (QueryFormat::Parquet, None) => {
+            return bad_input(&["--format parquet needs --output FILE".into()]);
+        }
+        (QueryFormat::Parquet, Some(path)) => std::fs::File::create(path)
+            .map_err(|e| e.to_string())
+            .and_then(|f| {
+                ParquetWriter::new(f)
+                    .finish(&mut df)
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            }),
+        (QueryFormat::Csv, path) => {
+            let mut buf = Vec::new();
+            CsvWriter::new(&mut buf)
+                .include_header(true)
+                .finish(&mut df)
+                .map_err(|e| e.to_string())
+                .and_then(|_| match path {
+                    Some(p) => std::fs::write(p, &buf).map_err(|e| e.to_string()),
+                    None => {
+                        emit(&String::from_utf8_lossy(&buf));
+                        Ok(())
+                    }
+                })
+        }
+        (QueryFormat::Table, path) => {
+            let text = format!("{df}\n");
+            match path {
+                Some(p) => std::fs::write(p, text).map_err(|e| e.to_string()),
+                None => {
+                    emit(&text);
+                    Ok(())
+                }
+            }
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn report(args: ReportArgs) -> ExitCode {
+    let mut exps = Vec::new();
+    for m in &args.manifests {
+        match load(m) {
+            Ok(e) => exps.push(e),
+            Err(c) => return c,
+        }
+    }
+    let inputs = cellsph::report::ReportInputs {
+        runs_dir: &args.out,
+        reports_dir: &args.reports,
+        data_dir: &args.data,
+    };
+    for exp in &exps {
+        match cellsph::report::write(exp, &inputs) {
+            Ok(files) => {
+                for f in files {
+                    eprintln!("wrote {}", f.display());
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {}: {e}", exp.name);
+                return ExitCode::from(1);
+            }
+        }
+    }
+    ExitCode::SUCCESS
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.verb {
@@ -223,6 +319,8 @@ fn main() -> ExitCode {
         Verb::Run(a) => run(a),
         Verb::Status(a) => status(a),
         Verb::Simulate(a) => simulate(a),
+        Verb::Query(a) => query(a),
+        Verb::Report(a) => report(a),
         Verb::Schema => {
             use cellsph::record::schemas::{FRAME_FIELDS, FRAMES, PLAN, SERIES, STATES, markdown};
             let mut text = String::new();

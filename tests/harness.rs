@@ -326,3 +326,87 @@ fn results_do_not_depend_on_the_thread_count() {
         assert_eq!(sa[key], sb[key], "{key} differs between 1 and 2 threads");
     }
 }
+
+#[test]
+fn report_is_byte_identical_twice_and_query_joins_plan_and_states() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_manifest(
+        dir.path(),
+        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\n"),
+    );
+    let out = dir.path().join("runs");
+    assert!(
+        run(&m, &out, &["--jobs", "2", "--oversubscribe"])
+            .status
+            .success()
+    );
+    let reports = dir.path().join("reports");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data");
+    let report = || {
+        let r = harness()
+            .arg("report")
+            .arg(&m)
+            .arg("--out")
+            .arg(&out)
+            .arg("--reports")
+            .arg(&reports)
+            .arg("--data")
+            .arg(&data)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(reports.join("tiny"))
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                (
+                    p.file_name().unwrap().to_string_lossy().to_string(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        files.sort();
+        files
+    };
+    let (a, b) = (report(), report());
+    assert_eq!(a, b, "the same inputs give byte-identical reports");
+    let names: Vec<&str> = a.iter().map(|(n, _)| n.as_str()).collect();
+    assert!(
+        names.contains(&"README.md") && names.contains(&"mce_vs_permeability.svg"),
+        "{names:?}"
+    );
+    let readme =
+        String::from_utf8(a.iter().find(|(n, _)| n == "README.md").unwrap().1.clone()).unwrap();
+    for section in [
+        "## MCE per run",
+        "## MCE against permeability",
+        "## Error against run time",
+        "## Stability",
+        "## The paper's numbers beside ours",
+        "## Model versus experiment",
+    ] {
+        assert!(readme.contains(section), "report lacks {section}");
+    }
+    let q = harness()
+        .arg("query")
+        .arg(out.join("tiny"))
+        .args(["--format", "csv", "--sql", "SELECT p.p_permeability, s.x_over_x0, s.mce_percent FROM plan p JOIN states s ON p.run_id = s.run_id ORDER BY p.p_permeability"])
+        .output()
+        .unwrap();
+    assert!(q.status.success(), "{}", String::from_utf8_lossy(&q.stderr));
+    let csv = String::from_utf8(q.stdout).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "p_permeability,x_over_x0,mce_percent");
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(
+        lines[1].starts_with("2.5e-6,1.0,") || lines[1].starts_with("0.0000025,1.0,"),
+        "{csv}"
+    );
+    let bad = harness()
+        .arg("query")
+        .arg(out.join("tiny"))
+        .args(["--sql", "SELECT nope FROM plan"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}

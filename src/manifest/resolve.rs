@@ -26,6 +26,8 @@ pub enum Protocol {
 }
 
 impl Scene {
+    /// Every scene, in the order of `NAMES`.
+    pub const ALL: &[Scene] = &[Scene::Single];
     pub const NAMES: &[&str] = &["single"];
     pub fn name(self) -> &'static str {
         match self {
@@ -35,6 +37,8 @@ impl Scene {
 }
 
 impl Protocol {
+    /// Every protocol, in the order of `NAMES`.
+    pub const ALL: &[Protocol] = &[Protocol::Inflation];
     pub const NAMES: &[&str] = &["inflation"];
     pub fn name(self) -> &'static str {
         match self {
@@ -221,6 +225,34 @@ fn apply(
     }
 }
 
+/// The index in `names` of an optional named choice (0, the default, when absent); an unknown
+/// name is reported and the default used so checking can go on.
+fn choose(
+    c: &mut Ctx,
+    field: &Option<At<String>>,
+    key: &str,
+    what: &str,
+    names: &[&str],
+    hint: &str,
+) -> usize {
+    let Some(f) = field else { return 0 };
+    match names.iter().position(|n| *n == f.v) {
+        Some(i) => i,
+        None => {
+            c.err(
+                f,
+                key,
+                format!(
+                    "unknown {what} `{}`; expected one of: {}{hint}",
+                    f.v,
+                    names.join(", ")
+                ),
+            );
+            0
+        }
+    }
+}
+
 /// One axis: a parameter key and its values, as checked text.
 struct Axis {
     key: String,
@@ -304,44 +336,24 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
         }
         Some(n) => n.v.clone(),
     };
-    let scene = match m.scene.as_ref().map(|s| s.v.as_str()) {
-        None | Some("single") => Scene::Single,
-        Some(other) => {
-            let s = m.scene.as_ref().unwrap();
-            c.err(
-                s,
-                "base.scene",
-                format!(
-                    "unknown scene `{other}`; expected one of: {}",
-                    Scene::NAMES.join(", ")
-                ),
-            );
-            Scene::Single
-        }
-    };
-    let protocol = match m.protocol.as_ref().map(|s| s.v.as_str()) {
-        None | Some("inflation") => Protocol::Inflation,
-        Some(other) => {
-            let s = m.protocol.as_ref().unwrap();
-            c.err(
-                s,
-                "base.protocol",
-                format!(
-                    "unknown protocol `{other}`; expected one of: {}",
-                    Protocol::NAMES.join(", ")
-                ),
-            );
-            Protocol::Inflation
-        }
-    };
-    let material = match m.material.as_ref().map(|s| s.v.as_str()) {
-        None | Some("apple") => "apple".to_string(),
-        Some(other) => {
-            let s = m.material.as_ref().unwrap();
-            c.err(s, "base.material", format!("unknown material `{other}`; only `apple` has published parameters (physics.md 4.5)"));
-            "apple".to_string()
-        }
-    };
+    let scene = Scene::ALL[choose(&mut c, &m.scene, "base.scene", "scene", Scene::NAMES, "")];
+    let protocol = Protocol::ALL[choose(
+        &mut c,
+        &m.protocol,
+        "base.protocol",
+        "protocol",
+        Protocol::NAMES,
+        "",
+    )];
+    choose(
+        &mut c,
+        &m.material,
+        "base.material",
+        "material",
+        &["apple"],
+        "; only `apple` has published parameters (physics.md 4.5)",
+    );
+    let material = "apple".to_string();
     // base parameters
     let mut base = Params::default();
     for (k, v) in &m.params {

@@ -1,0 +1,577 @@
+//! The result tables: MCE per run and against each swept parameter, model versus experiment
+//! (signed error, RMSE, largest error; overall and in the paper's two regimes), error against run
+//! time with the Pareto front, stability, and the paper's published numbers beside ours.
+
+use super::reference::RefPoint;
+use super::{Outputs, Result, f64s, strs};
+use polars::prelude::*;
+
+/// A finished table: a title, one line saying what it shows, and its cells as text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResultTable {
+    pub title: String,
+    pub description: String,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl ResultTable {
+    pub fn markdown(&self) -> String {
+        let cell = |c: &String| c.replace('|', "\\|");
+        let row = |r: &[String]| r.iter().map(cell).collect::<Vec<_>>().join(" | ");
+        let mut s = format!(
+            "| {} |\n|{}|\n",
+            row(&self.header),
+            vec!["---"; self.header.len()].join("|")
+        );
+        for r in &self.rows {
+            s.push_str(&format!("| {} |\n", row(r)));
+        }
+        s
+    }
+}
+
+/// A number with 4 significant digits (fixed text, so reports are byte-stable); "" for none.
+pub fn num(x: Option<f64>) -> String {
+    match x {
+        None => String::new(),
+        Some(v) if !v.is_finite() => String::new(),
+        Some(0.0) => "0".into(),
+        Some(v) if (1e-3..1e5).contains(&v.abs()) => {
+            let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+            format!("{v:.digits$}")
+        }
+        Some(v) => format!("{v:.3e}"),
+    }
+}
+
+/// Root-mean-square of the values.
+pub fn rmse(errors: &[f64]) -> Option<f64> {
+    (!errors.is_empty())
+        .then(|| (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt())
+}
+
+/// Which points lie on the Pareto front of (error, cost), both to be minimised: no other point is
+/// at least as good in both and better in one.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
+    points
+        .iter()
+        .map(|&(e, c)| {
+            !points
+                .iter()
+                .any(|&(e2, c2)| e2 <= e && c2 <= c && (e2 < e || c2 < c))
+        })
+        .collect()
+}
+
+/// The paper's two regimes: agreement good for X/X0 >= 0.3, poorer below (seed 3.3).
+pub fn regime(x_over_x0: f64) -> &'static str {
+    if x_over_x0 >= 0.3 - 1e-9 {
+        "X/X0 >= 0.3"
+    } else {
+        "X/X0 < 0.3"
+    }
+}
+
+/// The `p_<key>` columns of the plan whose value differs between runs.
+pub fn varying_params(plan: &DataFrame) -> Vec<String> {
+    plan.get_column_names()
+        .into_iter()
+        .filter(|n| n.starts_with("p_"))
+        .filter(|n| {
+            plan.column(n)
+                .ok()
+                .and_then(|c| c.n_unique().ok())
+                .unwrap_or(0)
+                > 1
+        })
+        .map(|n| n.to_string())
+        .collect()
+}
+
+fn collect(lf: LazyFrame) -> Result<DataFrame> {
+    lf.collect().map_err(|e| e.to_string())
+}
+
+/// runs joined with the plan's varying parameters, sorted by label.
+pub fn runs_with_params(out: &Outputs) -> Result<(DataFrame, Vec<String>)> {
+    let plan = collect(out.plan.clone())?;
+    let varying = varying_params(&plan);
+    let mut cols: Vec<Expr> = vec![col("run_id")];
+    cols.extend(varying.iter().map(|v| col(v.as_str())));
+    let joined = out
+        .runs
+        .clone()
+        .join(
+            plan.lazy().select(cols),
+            [col("run_id")],
+            [col("run_id")],
+            JoinArgs::new(JoinType::Left),
+        )
+        .sort(["label", "run_id"], SortMultipleOptions::default());
+    Ok((collect(joined)?, varying))
+}
+
+/// MCE per run with the parameters that vary, its wall time and steps.
+pub fn mce(out: &Outputs) -> Result<ResultTable> {
+    let (df, varying) = runs_with_params(out)?;
+    let mut header = vec!["run_id".to_string(), "label".into()];
+    header.extend(
+        varying
+            .iter()
+            .map(|v| v.trim_start_matches("p_").replace('_', "-")),
+    );
+    header.extend(["status", "MCE (%)", "steady", "wall (s)", "steps"].map(String::from));
+    let ids = strs(&df, "run_id")?;
+    let labels = strs(&df, "label")?;
+    let vcols: Vec<Vec<Option<String>>> = varying
+        .iter()
+        .map(|v| strs(&df, v))
+        .collect::<Result<_>>()?;
+    let status = strs(&df, "status")?;
+    let mce = f64s(&df, "mce_percent")?;
+    let steady = strs(&df, "steady")?;
+    let wall = f64s(&df, "wall_seconds")?;
+    let steps = f64s(&df, "steps")?;
+    let rows = (0..df.height())
+        .map(|i| {
+            let mut r = vec![
+                ids[i].clone().unwrap_or_default(),
+                labels[i].clone().unwrap_or_default(),
+            ];
+            r.extend(vcols.iter().map(|c| c[i].clone().unwrap_or_default()));
+            r.push(status[i].clone().unwrap_or_default());
+            r.push(num(mce[i]));
+            r.push(steady[i].clone().unwrap_or_default());
+            r.push(num(wall[i]));
+            r.push(steps[i].map(|s| format!("{s:.0}")).unwrap_or_default());
+            r
+        })
+        .collect();
+    Ok(ResultTable {
+        title: "MCE per run".into(),
+        description: "The model consistency error of each run (mean over its last steady window), with the parameters that vary, its status, wall time and steps.".into(),
+        header,
+        rows,
+    })
+}
+
+/// MCE against one swept parameter: mean, min and max MCE and mean wall time per value.
+pub fn mce_by_parameter(out: &Outputs, param: &str) -> Result<ResultTable> {
+    let (df, _) = runs_with_params(out)?;
+    let grouped = df
+        .lazy()
+        .filter(col("status").eq(lit("done")))
+        .group_by([col(param)])
+        .agg([
+            col("mce_percent").mean().alias("mce_mean"),
+            col("mce_percent").min().alias("mce_min"),
+            col("mce_percent").max().alias("mce_max"),
+            col("wall_seconds").mean().alias("wall_mean"),
+            col("run_id").count().alias("runs"),
+        ])
+        .sort([param], SortMultipleOptions::default());
+    let g = collect(grouped)?;
+    let key = param.trim_start_matches("p_").replace('_', "-");
+    let vals = f64s(&g, param)?;
+    let (mean, min, max, wall, n) = (
+        f64s(&g, "mce_mean")?,
+        f64s(&g, "mce_min")?,
+        f64s(&g, "mce_max")?,
+        f64s(&g, "wall_mean")?,
+        f64s(&g, "runs")?,
+    );
+    let best = (0..g.height())
+        .filter_map(|i| mean[i].map(|m| (i, m.abs())))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i);
+    let rows = (0..g.height())
+        .map(|i| {
+            vec![
+                num(vals[i]),
+                format!(
+                    "{}{}",
+                    num(mean[i]),
+                    if Some(i) == best {
+                        " (smallest abs MCE)"
+                    } else {
+                        ""
+                    }
+                ),
+                num(min[i]),
+                num(max[i]),
+                num(wall[i]),
+                n[i].map(|x| format!("{x:.0}")).unwrap_or_default(),
+            ]
+        })
+        .collect();
+    Ok(ResultTable {
+        title: format!("MCE against {key}"),
+        description: format!(
+            "The MCE of the runs that ended done, grouped by {key}, with the value of smallest |MCE| marked."
+        ),
+        header: vec![
+            key,
+            "MCE mean (%)".into(),
+            "MCE min (%)".into(),
+            "MCE max (%)".into(),
+            "wall mean (s)".into(),
+            "runs".into(),
+        ],
+        rows,
+    })
+}
+
+/// One model value against one reference point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    pub run_id: String,
+    pub metric: String,
+    pub source: String,
+    pub x_over_x0: f64,
+    /// Whether the source stated X/X0 (otherwise compared with the run's last state).
+    pub x_stated: bool,
+    pub model: f64,
+    pub experiment: f64,
+}
+
+/// A state of a run: its X/X0 and each metric in the reference data's units.
+#[derive(Clone, Debug)]
+pub struct StateRow {
+    pub run_id: String,
+    pub state: u64,
+    pub x_over_x0: f64,
+    pub metrics: Vec<(&'static str, f64)>,
+}
+
+/// The model's value of each reference metric, in the reference units (µm, µm², ratios).
+pub fn state_rows(out: &Outputs) -> Result<Vec<StateRow>> {
+    let df = collect(
+        out.states
+            .clone()
+            .filter(col("cell").eq(lit(0u64)))
+            .sort(["run_id", "state"], SortMultipleOptions::default()),
+    )?;
+    let ids = strs(&df, "run_id")?;
+    let state = f64s(&df, "state")?;
+    let x = f64s(&df, "x_over_x0")?;
+    let get = |n: &str| f64s(&df, n);
+    let (area, diam, per, round) = (
+        get("area_m2")?,
+        get("diameter_m")?,
+        get("perimeter_m")?,
+        get("roundness")?,
+    );
+    let (ar, dr, rr) = (
+        get("area_ratio")?,
+        get("diameter_ratio")?,
+        get("roundness_ratio")?,
+    );
+    let mut rows = Vec::new();
+    for i in 0..df.height() {
+        let mut metrics = Vec::new();
+        let mut push = |name: &'static str, v: Option<f64>, scale: f64| {
+            if let Some(v) = v {
+                metrics.push((name, v * scale));
+            }
+        };
+        push("area", area[i], 1e12);
+        push("feret_diameter", diam[i], 1e6);
+        push("perimeter", per[i], 1e6);
+        push("roundness", round[i], 1.0);
+        push("A/A0", ar[i], 1.0);
+        push("D/D0", dr[i], 1.0);
+        push("R/R0", rr[i], 1.0);
+        rows.push(StateRow {
+            run_id: ids[i].clone().unwrap_or_default(),
+            state: state[i].unwrap_or(0.0) as u64,
+            x_over_x0: x[i].unwrap_or(f64::NAN),
+            metrics,
+        });
+    }
+    Ok(rows)
+}
+
+/// Joins states with reference points on metric and X/X0 (to 1e-6); a point whose X/X0 the
+/// source does not state is compared with the run's last (driest) state.
+pub fn compare(states: &[StateRow], refs: &[RefPoint], material: &str) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    let mut runs: Vec<&str> = states.iter().map(|s| s.run_id.as_str()).collect();
+    runs.dedup();
+    for run in runs {
+        let rs: Vec<&StateRow> = states.iter().filter(|s| s.run_id == run).collect();
+        let last = rs.iter().max_by_key(|s| s.state);
+        for p in refs.iter().filter(|p| p.material == material) {
+            let (row, stated) = match p.x_over_x0 {
+                Some(x) => (
+                    rs.iter().find(|s| (s.x_over_x0 - x).abs() < 1e-6).copied(),
+                    true,
+                ),
+                // an unstated X/X0 is the end of the source's drying: only a dried state compares
+                None => (last.copied().filter(|s| s.x_over_x0 < 1.0 - 1e-9), false),
+            };
+            let Some(row) = row else { continue };
+            if let Some(&(_, model)) = row.metrics.iter().find(|(m, _)| *m == p.metric) {
+                out.push(Comparison {
+                    run_id: run.to_string(),
+                    metric: p.metric.clone(),
+                    source: p.source.clone(),
+                    x_over_x0: row.x_over_x0,
+                    x_stated: stated,
+                    model,
+                    experiment: p.value,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Per run and metric: signed mean error, RMSE and largest |error|, over all points and per regime.
+pub fn error_summary(cmp: &[Comparison]) -> ResultTable {
+    let mut keys: Vec<(String, String)> = cmp
+        .iter()
+        .map(|c| (c.run_id.clone(), c.metric.clone()))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    let mut rows = Vec::new();
+    for (run, metric) in keys {
+        let sel: Vec<&Comparison> = cmp
+            .iter()
+            .filter(|c| c.run_id == run && c.metric == metric)
+            .collect();
+        for (scope, filter) in [
+            ("all", None),
+            ("X/X0 >= 0.3", Some("X/X0 >= 0.3")),
+            ("X/X0 < 0.3", Some("X/X0 < 0.3")),
+        ] {
+            let errs: Vec<f64> = sel
+                .iter()
+                .filter(|c| filter.is_none_or(|f| regime(c.x_over_x0) == f))
+                .map(|c| c.model - c.experiment)
+                .collect();
+            if errs.is_empty() {
+                continue;
+            }
+            let unstated = sel
+                .iter()
+                .filter(|c| !c.x_stated && filter.is_none_or(|f| regime(c.x_over_x0) == f))
+                .count();
+            rows.push(vec![
+                run[..8.min(run.len())].to_string(),
+                metric.clone(),
+                scope.to_string(),
+                errs.len().to_string(),
+                num(Some(errs.iter().sum::<f64>() / errs.len() as f64)),
+                num(rmse(&errs)),
+                num(errs
+                    .iter()
+                    .map(|e| e.abs())
+                    .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))),
+                if unstated > 0 {
+                    format!("{unstated} at the last state")
+                } else {
+                    String::new()
+                },
+            ]);
+        }
+    }
+    ResultTable {
+        title: "Model versus experiment".into(),
+        description: "Per run and metric, model minus experiment: signed mean error, RMSE and largest absolute error over all points and in the paper's two regimes; points whose X/X0 the source does not state (the end of its drying) are compared with the run's last state when that state is dried (X/X0 < 1).".into(),
+        header: ["run", "metric", "scope", "points", "mean error", "RMSE", "max abs error", "note"].map(String::from).to_vec(),
+        rows,
+    }
+}
+
+/// Error (|MCE|) against cost per run, with the accuracy/cost Pareto front marked.
+pub fn cost(out: &Outputs) -> Result<ResultTable> {
+    let (df, _) = runs_with_params(out)?;
+    let ids = strs(&df, "run_id")?;
+    let labels = strs(&df, "label")?;
+    let status = strs(&df, "status")?;
+    let mce = f64s(&df, "mce_percent")?;
+    let wall = f64s(&df, "wall_seconds")?;
+    let cpu = f64s(&df, "cpu_seconds")?;
+    let steps = f64s(&df, "steps")?;
+    let (nw, nf) = (f64s(&df, "n_wall")?, f64s(&df, "n_fluid")?);
+    let done: Vec<usize> = (0..df.height())
+        .filter(|&i| status[i].as_deref() == Some("done") && mce[i].is_some() && wall[i].is_some())
+        .collect();
+    let pts: Vec<(f64, f64)> = done
+        .iter()
+        .map(|&i| (mce[i].unwrap_or(0.0).abs(), wall[i].unwrap_or(0.0)))
+        .collect();
+    let front = pareto_front(&pts);
+    let rows = (0..df.height())
+        .map(|i| {
+            let on = done.iter().position(|&j| j == i).map(|k| front[k]);
+            vec![
+                ids[i].clone().unwrap_or_default(),
+                labels[i].clone().unwrap_or_default(),
+                status[i].clone().unwrap_or_default(),
+                num(mce[i].map(f64::abs)),
+                num(wall[i]),
+                num(cpu[i]),
+                steps[i].map(|s| format!("{s:.0}")).unwrap_or_default(),
+                match (nw[i], nf[i]) {
+                    (Some(a), Some(b)) => format!("{:.0}", a + b),
+                    _ => String::new(),
+                },
+                match on {
+                    Some(true) => "yes".into(),
+                    Some(false) => "no".into(),
+                    None => String::new(),
+                },
+            ]
+        })
+        .collect();
+    Ok(ResultTable {
+        title: "Error against run time".into(),
+        description: "Per run its error (|MCE|) and cost (wall and CPU seconds, steps, particles); `pareto` marks the runs no other run beats on both error and wall time.".into(),
+        header: ["run_id", "label", "status", "|MCE| (%)", "wall (s)", "cpu (s)", "steps", "particles", "pareto"].map(String::from).to_vec(),
+        rows,
+    })
+}
+
+/// Per run: status, reason, where it stopped, the time-step limits and their ratio to dt.
+pub fn stability(out: &Outputs) -> Result<ResultTable> {
+    let (df, _) = runs_with_params(out)?;
+    let s = |n: &str| strs(&df, n);
+    let f = |n: &str| f64s(&df, n);
+    let (ids, labels, status, reason, monitor, binding) = (
+        s("run_id")?,
+        s("label")?,
+        s("status")?,
+        s("reason")?,
+        s("monitor")?,
+        s("limit_binding")?,
+    );
+    let (step, t, dt, ratio, flux, steady) = (
+        f("unstable_step")?,
+        f("unstable_t_s")?,
+        f("dt_s")?,
+        f("dt_ratio")?,
+        f("flux_number")?,
+        s("steady")?,
+    );
+    let limits: Vec<Vec<Option<f64>>> = [
+        "limit_acoustic_s",
+        "limit_viscous_s",
+        "limit_spring_s",
+        "limit_damping_s",
+        "limit_mass_flux_s",
+    ]
+    .iter()
+    .map(|n| f(n))
+    .collect::<Result<_>>()?;
+    let rows = (0..df.height())
+        .map(|i| {
+            let mut r = vec![
+                ids[i].clone().unwrap_or_default(),
+                labels[i].clone().unwrap_or_default(),
+                status[i].clone().unwrap_or_default(),
+                monitor[i].clone().unwrap_or_default(),
+                step[i].map(|x| format!("{x:.0}")).unwrap_or_default(),
+                num(t[i]),
+                num(dt[i]),
+            ];
+            r.extend(
+                limits
+                    .iter()
+                    .map(|l| num(l[i].zip(dt[i]).map(|(l, d)| d / l))),
+            );
+            r.push(format!(
+                "{} ({})",
+                num(ratio[i]),
+                binding[i].clone().unwrap_or_default()
+            ));
+            r.push(num(flux[i]));
+            r.push(steady[i].clone().unwrap_or_default());
+            r.push(reason[i].clone().unwrap_or_default().replace('|', "/"));
+            r
+        })
+        .collect();
+    Ok(ResultTable {
+        title: "Stability".into(),
+        description: "Per run its status, the monitor that ended it (step and simulated time), dt and its ratio to each time-step limit (acoustic, viscous, spring, damping, mass flux) and to the smallest, the flux number S, and whether it reached steady state.".into(),
+        header: ["run_id", "label", "status", "monitor", "step", "t (s)", "dt (s)", "dt/acoustic", "dt/viscous", "dt/spring", "dt/damping", "dt/mass flux", "dt/smallest", "S", "steady", "reason"].map(String::from).to_vec(),
+        rows,
+    })
+}
+
+/// The paper's published numbers beside ours where a study matches (permeability by L_p,
+/// smoothing length by h, resolution by n_wall/n_fluid).
+pub fn paper(
+    out: &Outputs,
+    published: &[std::collections::BTreeMap<String, String>],
+) -> Result<Option<ResultTable>> {
+    let (df, varying) = runs_with_params(out)?;
+    let mce = f64s(&df, "mce_percent")?;
+    let status = strs(&df, "status")?;
+    let col_of = |n: &str| -> Result<Option<Vec<Option<f64>>>> {
+        if df.get_column_names().iter().any(|c| c.as_str() == n) {
+            Ok(Some(f64s(&df, n)?))
+        } else {
+            Ok(None)
+        }
+    };
+    let lp = col_of("p_permeability")?;
+    let h = col_of("p_smoothing_length")?;
+    let (nw, nf) = (col_of("n_wall")?, col_of("n_fluid")?);
+    let mut rows = Vec::new();
+    for p in published {
+        let study = p.get("study").cloned().unwrap_or_default();
+        let value = p.get("value").cloned().unwrap_or_default();
+        let matches: Vec<usize> = (0..df.height())
+            .filter(|&i| match study.as_str() {
+                "permeability" if varying.iter().any(|v| v == "p_permeability") => {
+                    let v: f64 = value.parse().unwrap_or(f64::NAN);
+                    lp.as_ref()
+                        .and_then(|c| c[i])
+                        .is_some_and(|x| (x / v - 1.0).abs() < 1e-9)
+                }
+                "smoothing_length" if varying.iter().any(|v| v == "p_smoothing_length") => {
+                    let v: f64 = value.parse::<f64>().unwrap_or(f64::NAN) * 1e-6;
+                    h.as_ref()
+                        .and_then(|c| c[i])
+                        .is_some_and(|x| (x / v - 1.0).abs() < 1e-9)
+                }
+                "resolution" if varying.iter().any(|v| v == "p_n_wall") => {
+                    let mut it = value
+                        .split('/')
+                        .map(|s| s.parse::<f64>().unwrap_or(f64::NAN));
+                    let (a, b) = (it.next().unwrap_or(f64::NAN), it.next().unwrap_or(f64::NAN));
+                    nw.as_ref().and_then(|c| c[i]) == Some(a)
+                        && nf.as_ref().and_then(|c| c[i]) == Some(b)
+                }
+                _ => false,
+            })
+            .collect();
+        if matches.is_empty() {
+            continue;
+        }
+        let ours: Vec<String> = matches
+            .iter()
+            .map(|&i| match status[i].as_deref() {
+                Some("done") => num(mce[i]),
+                other => other.unwrap_or("").to_string(),
+            })
+            .collect();
+        rows.push(vec![
+            study,
+            p.get("parameter").cloned().unwrap_or_default(),
+            value,
+            p.get("metric").cloned().unwrap_or_default(),
+            p.get("metric_value").cloned().unwrap_or_default(),
+            ours.join(", "),
+        ]);
+    }
+    Ok((!rows.is_empty()).then(|| ResultTable {
+        title: "The paper's numbers beside ours".into(),
+        description: "Published model results (seed Table 2 and sections 3.1-3.2) beside this experiment's runs with the same parameter value (our MCE in %, or the run's status).".into(),
+        header: ["study", "parameter", "value", "metric", "paper", "ours"].map(String::from).to_vec(),
+        rows,
+    }))
+}

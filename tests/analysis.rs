@@ -1,0 +1,155 @@
+//! The polars stage on small fixtures whose answers are known by hand: an RMSE, a join on X/X0,
+//! the two X/X0 regimes, a Pareto front, and SQL over plan and states.
+
+use cellsph::analysis::Outputs;
+use cellsph::analysis::reference::RefPoint;
+use cellsph::analysis::tables::{self, Comparison};
+use cellsph::record::schemas::STATES;
+use cellsph::record::table::Table;
+use serde_json::json;
+use std::path::Path;
+
+#[test]
+fn rmse_and_pareto_front_by_hand() {
+    assert!((tables::rmse(&[3.0, 4.0]).unwrap() - 12.5f64.sqrt()).abs() < 1e-12);
+    assert_eq!(tables::rmse(&[]), None);
+    // (error, cost): (3,3) is beaten by (2,2); (1,6) by (1,5)
+    let front = tables::pareto_front(&[(1.0, 5.0), (2.0, 2.0), (3.0, 1.0), (3.0, 3.0), (1.0, 6.0)]);
+    assert_eq!(front, vec![true, true, true, false, false]);
+    assert_eq!(tables::regime(0.3), "X/X0 >= 0.3");
+    assert_eq!(tables::regime(0.29), "X/X0 < 0.3");
+}
+
+/// An experiment folder with two runs: A dried to X/X0 = 0.2, B only fresh.
+fn fixture(dir: &Path) {
+    let exp = dir.join("fx");
+    let mut plan = Table::new(cellsph::record::schemas::PLAN);
+    for (id, label) in [("aaaaaaaaaaaaaaaa", "A"), ("bbbbbbbbbbbbbbbb", "B")] {
+        plan.push_json(&json!({"run_id": id, "label": label, "scene": "single", "protocol": "inflation", "material": "apple", "varying": label}));
+    }
+    plan.write_parquet(&exp.join("plan.parquet"), &[]).unwrap();
+    let state = |id: &str, s: u64, x: f64, area: f64, ratio: f64| json!({"run_id": id, "state": s, "x_over_x0": x, "cell": 0u64, "area_m2": area, "area_ratio": ratio});
+    let runs = [
+        (
+            "aaaaaaaaaaaaaaaa",
+            vec![
+                state("aaaaaaaaaaaaaaaa", 0, 1.0, 2.0e-8, 1.0),
+                state("aaaaaaaaaaaaaaaa", 1, 0.5, 1.4e-8, 0.7),
+                state("aaaaaaaaaaaaaaaa", 2, 0.2, 1.0e-8, 0.5),
+            ],
+            2.0,
+            10.0,
+        ),
+        (
+            "bbbbbbbbbbbbbbbb",
+            vec![state("bbbbbbbbbbbbbbbb", 0, 1.0, 2.1e-8, 1.0)],
+            1.0,
+            20.0,
+        ),
+    ];
+    for (id, states, mce, wall) in runs {
+        let d = exp.join(format!("run_id={id}"));
+        let mut t = Table::new(STATES);
+        for s in &states {
+            t.push_json(s);
+        }
+        t.write_parquet(&d.join("states.parquet"), &[]).unwrap();
+        let rec = json!({"run_id": id, "label": if id.starts_with('a') {"A"} else {"B"}, "status": "done", "wall_seconds": wall, "cpu_seconds": wall,
+            "summary": {"mce_percent": mce, "steps": 100, "n_wall": 10, "n_fluid": 20}});
+        std::fs::write(d.join("run.json"), rec.to_string()).unwrap();
+    }
+}
+
+#[test]
+fn model_versus_experiment_joins_on_x_and_splits_the_regimes() {
+    let tmp = tempfile::tempdir().unwrap();
+    fixture(tmp.path());
+    let out = Outputs::open(&tmp.path().join("fx")).unwrap();
+    let states = tables::state_rows(&out).unwrap();
+    assert_eq!(states.len(), 4);
+    let p = |x: Option<f64>, metric: &str, value: f64| RefPoint {
+        material: "apple".into(),
+        source: "hand".into(),
+        x_over_x0: x,
+        metric: metric.into(),
+        value,
+        unit: "-".into(),
+    };
+    let refs = vec![
+        p(Some(1.0), "area", 20000.0), // A: 20000 um^2 exactly; B: 21000 (+1000)
+        p(Some(0.5), "A/A0", 0.6),     // A: 0.7 (+0.1)
+        p(Some(0.2), "A/A0", 0.3),     // A: 0.5 (+0.2)
+        p(None, "A/A0", 0.4),          // end of drying: A's last state 0.5 (+0.1); B never dried
+        p(Some(0.7), "A/A0", 0.9),     // no state at 0.7: no comparison
+        RefPoint {
+            material: "potato".into(),
+            ..p(Some(1.0), "area", 1.0)
+        },
+    ];
+    let cmp = tables::compare(&states, &refs, "apple");
+    let a_ratio: Vec<&Comparison> = cmp
+        .iter()
+        .filter(|c| c.run_id.starts_with('a') && c.metric == "A/A0")
+        .collect();
+    assert_eq!(a_ratio.len(), 3);
+    assert!(
+        a_ratio
+            .iter()
+            .any(|c| !c.x_stated && (c.x_over_x0 - 0.2).abs() < 1e-12)
+    );
+    assert_eq!(
+        cmp.iter().filter(|c| c.run_id.starts_with('b')).count(),
+        1,
+        "a fresh-only run is not compared with an end-of-drying point"
+    );
+    let t = tables::error_summary(&cmp);
+    let row = |run: &str, metric: &str, scope: &str| {
+        t.rows
+            .iter()
+            .find(|r| r[0] == run && r[1] == metric && r[2] == scope)
+            .cloned()
+            .unwrap_or_else(|| panic!("{run} {metric} {scope}: {:#?}", t.rows))
+    };
+    // A, A/A0, all: errors 0.1, 0.2, 0.1 -> mean 0.1333, RMSE sqrt(0.02) = 0.1414, max 0.2
+    let all = row("aaaaaaaa", "A/A0", "all");
+    assert_eq!(
+        (
+            all[3].as_str(),
+            all[4].as_str(),
+            all[5].as_str(),
+            all[6].as_str()
+        ),
+        ("3", "0.1333", "0.1414", "0.2000")
+    );
+    assert!(all[7].contains("1 at the last state"));
+    // X/X0 >= 0.3: only 0.5 -> 0.1; X/X0 < 0.3: 0.2 and 0.1 -> RMSE sqrt(0.025) = 0.1581
+    assert_eq!(row("aaaaaaaa", "A/A0", "X/X0 >= 0.3")[5], "0.1000");
+    assert_eq!(row("aaaaaaaa", "A/A0", "X/X0 < 0.3")[5], "0.1581");
+    assert_eq!(row("bbbbbbbb", "area", "all")[5], "1000");
+    assert_eq!(row("aaaaaaaa", "area", "all")[5], "0");
+}
+
+#[test]
+fn cost_table_marks_the_pareto_front_and_sql_joins_plan_and_states() {
+    let tmp = tempfile::tempdir().unwrap();
+    fixture(tmp.path());
+    let out = Outputs::open(&tmp.path().join("fx")).unwrap();
+    let t = tables::cost(&out).unwrap();
+    // A: |MCE| 2, 10 s; B: |MCE| 1, 20 s: neither beats the other on both
+    assert!(t.rows.iter().all(|r| r[8] == "yes"), "{:#?}", t.rows);
+    let df = out
+        .query("SELECT p.label, s.x_over_x0, s.area_ratio FROM plan p JOIN states s ON p.run_id = s.run_id WHERE s.x_over_x0 < 0.6 ORDER BY s.x_over_x0")
+        .unwrap();
+    assert_eq!(df.height(), 2);
+    let labels = cellsph::analysis::strs(&df, "label").unwrap();
+    assert_eq!(labels, vec![Some("A".to_string()), Some("A".to_string())]);
+    let ratio = cellsph::analysis::f64s(&df, "area_ratio").unwrap();
+    assert_eq!(ratio, vec![Some(0.5), Some(0.7)]);
+    let runs = out
+        .query("SELECT run_id, mce_percent FROM runs ORDER BY mce_percent")
+        .unwrap();
+    assert_eq!(
+        cellsph::analysis::f64s(&runs, "mce_percent").unwrap(),
+        vec![Some(1.0), Some(2.0)]
+    );
+}
