@@ -153,3 +153,36 @@ fn cost_table_marks_the_pareto_front_and_sql_joins_plan_and_states() {
         vec![Some(1.0), Some(2.0)]
     );
 }
+
+#[test]
+fn report_of_a_dried_run_plots_shape_against_dryness_with_the_experiment() {
+    let tmp = tempfile::tempdir().unwrap();
+    fixture(tmp.path());
+    let data = tmp.path().join("data");
+    std::fs::create_dir_all(data.join("experimental")).unwrap();
+    std::fs::write(
+        data.join("experimental/hand.csv"),
+        "material,source,x_over_x0,metric,value,unit,value_type,note\napple,hand,0.5,A/A0,0.6,-,stated,\"a, quoted note\"\napple,hand,0.2,A/A0,0.3,-,stated,\n",
+    )
+    .unwrap();
+    let exp = cellsph::manifest::load_str(Path::new("fx.toml"), "name = \"fx\"\n").unwrap();
+    let inputs = cellsph::report::ReportInputs {
+        runs_dir: tmp.path(),
+        reports_dir: &tmp.path().join("reports"),
+        data_dir: &data,
+    };
+    let files = cellsph::report::write(&exp, &inputs).unwrap();
+    let area = files
+        .iter()
+        .find(|f| f.ends_with("area_vs_dryness.svg"))
+        .expect("area chart");
+    let svg = std::fs::read_to_string(area).unwrap();
+    // run A: 3 states, run B: 1, the experiment: 2 points
+    assert_eq!(svg.matches("<circle").count(), 6, "{svg}");
+    assert!(svg.contains(">hand<"));
+    let readme = std::fs::read_to_string(&files[0]).unwrap();
+    assert!(
+        readme.contains("| aaaaaaaa | A/A0 | X/X0 < 0.3 | 1 | 0.2000 |"),
+        "{readme}"
+    );
+}

@@ -78,6 +78,32 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
         write_file(&path, &chart.render())?;
         md.push_str(&format!("![MCE against {key}]({})\n\n", file_name(&path)));
         written.push(path);
+        if a == "p_n_wall" {
+            // the paper's Fig. 5 pairs the MCE with the run time
+            let wall: Vec<(f64, f64)> = t
+                .rows
+                .iter()
+                .filter_map(|r| Some((r[0].parse().ok()?, r[4].parse().ok()?)))
+                .collect();
+            let chart = Chart {
+                title: "Wall time against n-wall".into(),
+                x_label: key.clone(),
+                y_label: "wall time (s)".into(),
+                log_x: false,
+                series: vec![Line {
+                    name: "mean wall time".into(),
+                    points: wall,
+                    line: true,
+                }],
+            };
+            let path = dir.join("wall_time_vs_n_wall.svg");
+            write_file(&path, &chart.render())?;
+            md.push_str(&format!(
+                "![wall time against n-wall]({})\n\n",
+                file_name(&path)
+            ));
+            written.push(path);
+        }
     }
     if varying.iter().any(|v| v == "p_permeability") {
         let path = dir.join("fluid_mass_vs_time.svg");
@@ -105,6 +131,21 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     }
     let material = exp.runs.first().map_or("apple", |r| r.material.as_str());
     let cmp = tables::compare(&states, &refs, material);
+    if states.iter().any(|s| s.x_over_x0 < 1.0 - 1e-9) {
+        for (metric, file) in [
+            ("A/A0", "area_vs_dryness.svg"),
+            ("D/D0", "diameter_vs_dryness.svg"),
+            ("R/R0", "roundness_vs_dryness.svg"),
+        ] {
+            let path = dir.join(file);
+            write_file(
+                &path,
+                &shape_chart(&states, &refs, material, metric).render(),
+            )?;
+            md.push_str(&format!("![{metric} against X/X0]({file})\n\n"));
+            written.push(path);
+        }
+    }
     if !cmp.is_empty() {
         md.push_str(&section(&tables::error_summary(&cmp)));
     }
@@ -131,6 +172,60 @@ fn file_name(p: &Path) -> String {
 fn write_file(path: &Path, text: &str) -> crate::analysis::Result<()> {
     crate::record::publish(path, |f| std::io::Write::write_all(f, text.as_bytes()))
         .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// One shape ratio against X/X0: a line per run, and the experimental points whose X/X0 is
+/// stated (the paper's Figs. 13-15).
+fn shape_chart(
+    states: &[tables::StateRow],
+    refs: &[reference::RefPoint],
+    material: &str,
+    metric: &str,
+) -> Chart {
+    let mut runs: Vec<&str> = states.iter().map(|s| s.run_id.as_str()).collect();
+    runs.dedup();
+    let mut series: Vec<Line> = runs
+        .iter()
+        .map(|run| Line {
+            name: run[..8.min(run.len())].to_string(),
+            points: states
+                .iter()
+                .filter(|s| s.run_id == *run)
+                .filter_map(|s| {
+                    s.metrics
+                        .iter()
+                        .find(|(m, _)| *m == metric)
+                        .map(|(_, v)| (s.x_over_x0, *v))
+                })
+                .collect(),
+            line: true,
+        })
+        .collect();
+    let mut sources: Vec<&str> = refs
+        .iter()
+        .filter(|p| p.material == material && p.metric == metric && p.x_over_x0.is_some())
+        .map(|p| p.source.as_str())
+        .collect();
+    sources.sort();
+    sources.dedup();
+    for src in sources {
+        series.push(Line {
+            name: src.to_string(),
+            points: refs
+                .iter()
+                .filter(|p| p.source == src && p.metric == metric && p.material == material)
+                .filter_map(|p| Some((p.x_over_x0?, p.value)))
+                .collect(),
+            line: false,
+        });
+    }
+    Chart {
+        title: format!("{metric} against X/X0"),
+        x_label: "X/X0".into(),
+        y_label: metric.into(),
+        log_x: false,
+        series,
+    }
 }
 
 /// Fluid mass against time, one series per run (cell 0).
