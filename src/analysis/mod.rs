@@ -90,38 +90,22 @@ fn runs_table(dir: &Path) -> Result<LazyFrame> {
             recs.push(v);
         }
     }
+    // one column of every record, by its path of keys in run.json
+    let at = |path: &[&str]| -> Vec<&serde_json::Value> {
+        recs.iter()
+            .map(|r| path.iter().fold(r, |v, p| &v[*p]))
+            .collect()
+    };
     let s = |path: &[&str]| -> Vec<Option<String>> {
-        recs.iter()
-            .map(|r| {
-                let mut v = r;
-                for p in path {
-                    v = &v[*p];
-                }
-                v.as_str().map(str::to_string)
-            })
+        at(path)
+            .into_iter()
+            .map(|v| v.as_str().map(str::to_string))
             .collect()
     };
-    let f = |path: &[&str]| -> Vec<Option<f64>> {
-        recs.iter()
-            .map(|r| {
-                let mut v = r;
-                for p in path {
-                    v = &v[*p];
-                }
-                v.as_f64()
-            })
-            .collect()
-    };
+    let f =
+        |path: &[&str]| -> Vec<Option<f64>> { at(path).into_iter().map(|v| v.as_f64()).collect() };
     let b = |path: &[&str]| -> Vec<Option<bool>> {
-        recs.iter()
-            .map(|r| {
-                let mut v = r;
-                for p in path {
-                    v = &v[*p];
-                }
-                v.as_bool()
-            })
-            .collect()
+        at(path).into_iter().map(|v| v.as_bool()).collect()
     };
     let cols = vec![
         Column::new("run_id".into(), s(&["run_id"])),
