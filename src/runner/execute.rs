@@ -84,7 +84,7 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     };
     let metadata = metadata(ctx, spec);
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        pool.install(|| simulate_and_record(ctx, spec, &dir, &metadata, progress))
+        pool.install(|| simulate_and_record(spec, &dir, &metadata, progress))
     }));
     let cpu: f64 = tids
         .lock()
@@ -113,7 +113,11 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         "protocol": spec.protocol.name(),
         "material": spec.material,
         "ablation": spec.ablation,
-        "varying": Value::Null,
+        "varying": spec
+            .varying
+            .iter()
+            .map(|(k, v)| (k.clone(), Value::String(v.clone())))
+            .collect::<serde_json::Map<_, _>>(),
         "params": spec.params.entries().into_iter().map(|(k, v)| (k.to_string(), Value::String(v))).collect::<serde_json::Map<_, _>>(),
         "recording": serde_json::to_value(&spec.recording).expect("recording serialises"),
         "code_version": provenance::CODE_VERSION,
@@ -131,22 +135,11 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         "status": exec.status.name(),
         "reason": exec.reason,
     });
-    if let Err(e) = record::publish_json(&dir.join("run.json"), &fix_varying(record, spec)) {
+    if let Err(e) = record::publish_json(&dir.join("run.json"), &record) {
         return failed(format!("cannot write run.json: {e}"));
     }
     let _ = std::fs::remove_file(dir.join(RUNNING));
     exec
-}
-
-/// `varying` as an object of axis -> value text.
-fn fix_varying(mut record: Value, spec: &RunSpec) -> Value {
-    let m: serde_json::Map<String, Value> = spec
-        .varying
-        .iter()
-        .map(|(k, v)| (k.clone(), Value::String(v.clone())))
-        .collect();
-    record["varying"] = Value::Object(m);
-    record
 }
 
 /// Marker of a run in progress (removed when run.json is written).
@@ -267,7 +260,6 @@ fn push_frame(t: &mut Table, run_id: &str, frame: u64, sys: &System, fields: &[F
 }
 
 fn simulate_and_record(
-    ctx: &Context,
     spec: &RunSpec,
     dir: &Path,
     metadata: &[(String, String)],
@@ -351,7 +343,6 @@ fn simulate_and_record(
     states
         .write_parquet(&dir.join("states.parquet"), metadata)
         .map_err(|e| io(e, "states.parquet"))?;
-    let _ = ctx;
     Ok(Execution {
         status,
         reason: res.reason(),
