@@ -2,8 +2,10 @@
 //! second and pair interactions per second. Timings are figures for notes and reports, never
 //! assertions in tests.
 
+use crate::model::kernel::Kernel;
 use crate::model::params::Params;
 use crate::scene;
+use crate::scene::dam_break::DamBreak;
 use serde_json::json;
 use std::time::Instant;
 
@@ -48,4 +50,73 @@ pub fn bench_cell(
         "pair_interactions_per_second": pairs_per_step as f64 / per_step,
         "neighbour_rebuilds": sys.nb.rebuilds - rebuilds_before,
     }))
+}
+
+/// The peers' dam break (scene/dam_break.rs) at n^3 fluid particles: `warmup` untimed steps,
+/// then `steps` timed ones. The figures are named as the peers' scripts name theirs.
+pub fn bench_dam_break(n: usize, warmup: usize, steps: usize, threads: usize) -> serde_json::Value {
+    let case = DamBreak::new(n);
+    let mut sys = case.build();
+    for _ in 0..warmup {
+        sys.step();
+    }
+    let rebuilds_before = sys.nb.rebuilds;
+    let start = Instant::now();
+    for _ in 0..steps {
+        sys.step();
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let (nw, nf) = (sys.state.n_wall(), sys.state.n_fluid());
+    let per_step = secs / steps.max(1) as f64;
+    // neighbours as the peers count them: fluid within the support (self excluded) and
+    // boundary particles within the wall-fluid range
+    let ff = sys.fluid_pairs_in_support() as f64 / nf as f64;
+    let f = &sys.state.fluid;
+    let fb = (0..nf)
+        .map(|i| {
+            sys.nb
+                .fw
+                .of(i)
+                .iter()
+                .filter(|&&k| (f.x[i] - sys.state.wall.x[k as usize]).length() < case.dx())
+                .count()
+        })
+        .sum::<usize>() as f64
+        / nf as f64;
+    let vmax = f.v.iter().map(|v| v.length()).fold(0.0, f64::max);
+    let escaped = f
+        .x
+        .iter()
+        .filter(|x| x.x < 0.0 || x.y < 0.0 || x.z < 0.0 || x.x > 2.0 || x.z > 1.0)
+        .count();
+    // passes over the neighbour lists a step: density, pressure + viscosity, wall repulsion
+    let passes = 2.0;
+    json!({
+        "scene": "dam-break",
+        "code": format!("cellsph {}", env!("CARGO_PKG_VERSION")),
+        "method": "WCSPH, kick-drift-kick, summation density, Tait EOS clamped at 0",
+        "kernel": "cubic spline, h = dx, support 2dx",
+        "precision": "f64",
+        "nside": n,
+        "threads": threads,
+        "n_fluid": nf,
+        "n_boundary": nw,
+        "steps": steps,
+        "warmup_steps": warmup,
+        "dt": sys.dt,
+        "wall_seconds": secs,
+        "ms_per_step": per_step * 1e3,
+        "s_per_step": per_step,
+        "fluid_particle_steps_per_s": nf as f64 / per_step,
+        "ns_per_fluid_particle_step": per_step * 1e9 / nf as f64,
+        "nbrs_fluid_fluid_excl_self": ff,
+        "nbrs_fluid_boundary": fb,
+        "neighbour_list_entries_per_particle": sys.nb.ff.total() as f64 / nf as f64,
+        "passes_per_step": passes,
+        "pair_interactions_per_s": nf as f64 * (ff * passes + fb) / per_step,
+        "neighbour_rebuilds": sys.nb.rebuilds - rebuilds_before,
+        "support_m": Kernel::SUPPORT * case.dx(),
+        "vmax_end": vmax,
+        "escaped_particles": escaped,
+    })
 }

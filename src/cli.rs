@@ -153,6 +153,9 @@ pub struct SimulateArgs {
 pub enum BenchScene {
     /// One time step of the paper-resolution cell (2067 wall / 3082 fluid by default).
     Cell,
+    /// The peers' 3-D dam break (n^3 fluid particles in a 2 x 1.2 x 1 tank; see
+    /// `../shared/bench/peers/README.md`), timed as SPlisHSPlasH and PySPH are.
+    DamBreak,
 }
 
 #[derive(Args, Debug)]
@@ -163,9 +166,13 @@ pub struct BenchArgs {
     /// Timed steps (after the warm-up).
     #[arg(long, default_value_t = 200)]
     pub steps: usize,
-    /// Untimed warm-up steps (past the violent first microseconds of the placement).
-    #[arg(long, default_value_t = 2000)]
-    pub warmup: usize,
+    /// Untimed warm-up steps [default: 2000 for cell, past the violent first microseconds of
+    /// the placement; 10 for dam-break, as the peers].
+    #[arg(long)]
+    pub warmup: Option<usize>,
+    /// dam-break: fluid particles per side of the cube (17: 4,913; 27: 19,683; 46: 97,336).
+    #[arg(long, default_value_t = 27, value_parser = clap::value_parser!(u64).range(2..=200))]
+    pub n: u64,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

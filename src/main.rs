@@ -372,7 +372,15 @@ fn main() -> ExitCode {
             };
             let threads = runner::init_threads(args.threads);
             let out = match args.scene {
-                BenchScene::Cell => bench::bench_cell(&p, args.warmup, args.steps, threads),
+                BenchScene::Cell => {
+                    bench::bench_cell(&p, args.warmup.unwrap_or(2000), args.steps, threads)
+                }
+                BenchScene::DamBreak => Ok(bench::bench_dam_break(
+                    args.n as usize,
+                    args.warmup.unwrap_or(10),
+                    args.steps,
+                    threads,
+                )),
             };
             match out {
                 Ok(v) => {

@@ -2,10 +2,13 @@
 //! scene does not need is not constructed, and the neighbour pairs it would use are not searched.
 //! Before step 0 the scene checks that every field a term reads is one the system provides.
 
+pub mod dam_break;
+
 use crate::model::derived::Derived;
 use crate::model::forces::lj_attraction::LjAttraction;
 use crate::model::forces::lj_form::LjForm;
 use crate::model::forces::lj_repulsion::LjRepulsion;
+use crate::model::forces::sph_fluid::SphPressureViscosity;
 use crate::model::forces::sph_pressure::SphPressure;
 use crate::model::forces::sph_viscosity::SphViscosity;
 use crate::model::forces::wall_bending::WallBending;
@@ -46,10 +49,16 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
     let mut t: Vec<Box<dyn ForceTerm>> = Vec::new();
     let (n1, n2) = (p.lj_n1 as i32, p.lj_n2 as i32);
     let lj_scale = lj_scale(p);
-    if p.term_pressure {
+    let viscosity = p.term_viscosity && p.viscosity_pa_s > 0.0;
+    if p.term_pressure && viscosity {
+        // one pass over the fluid pairs for both (sph_fluid.rs)
+        t.push(Box::new(SphPressureViscosity {
+            mu: p.viscosity_pa_s,
+            eta2: p.viscosity_eta2,
+        }));
+    } else if p.term_pressure {
         t.push(Box::new(SphPressure));
-    }
-    if p.term_viscosity && p.viscosity_pa_s > 0.0 {
+    } else if viscosity {
         t.push(Box::new(SphViscosity {
             mu: p.viscosity_pa_s,
             eta2: p.viscosity_eta2,
@@ -200,7 +209,9 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
         kernel: Kernel::new(p.kernel),
         x_over_x0: 1.0,
         dt: p.dt_s,
-        compression_modulus: p.compression_modulus_pa,
+        eos: sph::Eos::Linear {
+            k: p.compression_modulus_pa,
+        },
         h0: p.smoothing_length_m,
         h_update: p.h_update,
         flux: vec![CellFlux {
@@ -220,6 +231,7 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
         },
         r0_wall_fluid: r0,
         uniform_inv_h: None,
+        wall_fixed: false,
     };
     // t = 0: densities of the placement, reference density per the rho0 mode, forces.
     system.nb.update(&system.state, Kernel::SUPPORT);

@@ -6,6 +6,9 @@ use cellsph::model::forces::lj_attraction::LjAttraction;
 use cellsph::model::forces::lj_form::LjForm;
 use cellsph::model::forces::lj_repulsion::LjRepulsion;
 use cellsph::model::forces::prescribed_pressure::PrescribedPressure;
+use cellsph::model::forces::sph_fluid::SphPressureViscosity;
+use cellsph::model::forces::sph_pressure::SphPressure;
+use cellsph::model::forces::sph_viscosity::SphViscosity;
 use cellsph::model::forces::wall_bending::WallBending;
 use cellsph::model::forces::wall_contraction::WallContraction;
 use cellsph::model::forces::wall_spring::WallSpring;
@@ -206,7 +209,7 @@ fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
     s.x_over_x0 = 0.5;
     // densities and pressures of the jittered positions, then every term of the scene
     s.state.fluid.rho = cellsph::model::sph::density(&s.state.fluid, &s.nb, s.kernel);
-    cellsph::model::sph::pressure_into(&mut s.state.fluid, s.compression_modulus);
+    cellsph::model::sph::pressure_into(&mut s.state.fluid, s.eos);
     let mut f = Forces::zeros(s.state.n_wall(), s.state.n_fluid());
     let ctx = s.ctx();
     let mut names = Vec::new();
@@ -215,8 +218,7 @@ fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
         names.push(t.name());
     }
     for expected in [
-        "sph_pressure",
-        "sph_viscosity",
+        "sph_pressure_viscosity",
         "lj_repulsion",
         "lj_attraction",
         "wall_spring",
@@ -240,4 +242,36 @@ fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
         net.length() < 1e-12 * largest * (f.wall.len() + f.fluid.len()) as f64,
         "net {net} vs largest {largest:e}"
     );
+}
+
+#[test]
+fn fused_pressure_viscosity_pass_equals_the_two_terms() {
+    for h_spread in [0.0, 0.2] {
+        let mut s = jittered();
+        let mut rng = SplitMix64::new(9);
+        for v in &mut s.state.fluid.v_pred {
+            *v = DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 0.01;
+        }
+        // unequal smoothing lengths take the h_ij = (h_i + h_j)/2 branch
+        for h in &mut s.state.fluid.h {
+            *h *= 1.0 + h_spread * (rng.uniform() - 0.5);
+        }
+        s.nb.update(&s.state, 2.0);
+        s.uniform_inv_h = cellsph::model::sph::uniform_inv_h(&s.state.fluid.h);
+        s.state.fluid.rho = cellsph::model::sph::density(&s.state.fluid, &s.nb, s.kernel);
+        cellsph::model::sph::pressure_into(&mut s.state.fluid, s.eos);
+        let (mu, eta2) = (1e-3, 0.01);
+        let fused = forces_of(&s, &SphPressureViscosity { mu, eta2 });
+        let mut sum = forces_of(&s, &SphPressure);
+        let visc = forces_of(&s, &SphViscosity { mu, eta2 });
+        for (a, b) in sum.fluid.iter_mut().zip(&visc.fluid) {
+            *a += *b;
+        }
+        let largest = sum.fluid.iter().map(|v| v.length()).fold(0.0, f64::max);
+        assert!(largest > 0.0);
+        for (a, b) in fused.fluid.iter().zip(&sum.fluid) {
+            assert!((*a - *b).length() <= 1e-12 * largest, "{a} vs {b}");
+        }
+        assert!(fused.wall.iter().all(|w| *w == DVec3::ZERO));
+    }
 }

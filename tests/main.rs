@@ -3,6 +3,7 @@
 mod analysis;
 mod cli;
 mod common;
+mod dam_break;
 mod forces;
 mod harness;
 mod inflation;

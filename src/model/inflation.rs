@@ -148,7 +148,7 @@ pub fn calibrate(sys: &mut System, mode: Rho0Mode, rho_nominal: f64) -> Vec<f64>
             mean
         });
     }
-    sph::pressure_into(f, sys.compression_modulus);
+    sph::pressure_into(f, sys.eos);
     for (c, cell) in cells.iter().enumerate() {
         sys.mean_pressure[c] = sph::mean_pressure(&sys.state.fluid, cell.fluid.clone());
     }

@@ -15,13 +15,15 @@ impl System {
         let dt = self.dt;
         let half = 0.5 * dt;
         let s = &mut self.state;
-        kick_drift(
-            &mut s.wall.x,
-            &mut s.wall.v,
-            &mut s.wall.v_pred,
-            &s.wall.a,
-            dt,
-        );
+        if !self.wall_fixed {
+            kick_drift(
+                &mut s.wall.x,
+                &mut s.wall.v,
+                &mut s.wall.v_pred,
+                &s.wall.a,
+                dt,
+            );
+        }
         kick_drift(
             &mut s.fluid.x,
             &mut s.fluid.v,

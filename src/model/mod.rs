@@ -12,6 +12,7 @@ pub mod limits;
 pub mod mass_transfer;
 pub mod measure;
 pub mod monitors;
+pub mod morton;
 pub mod neighbours;
 pub mod params;
 pub mod rng;

@@ -2,10 +2,12 @@
 //!
 //!   rho_i = sum_j m_j W(r_ij, h_ij)   over fluid of the same cell, j = i included   [kg/m^3]
 //!   P_i   = K (rho_i / rho_0,i - 1)                                                  [Pa]
+//!   (or the Tait form of [`Eos::Tait`] in the dam-break benchmark)
 //!
 //! Summation density (not continuity) because particle masses change with mass transfer.
 
 use crate::model::kernel::Kernel;
+use crate::model::params::KernelKind;
 use crate::model::state::FluidState;
 use crate::model::verlet::Neighbourhood;
 use rayon::prelude::*;
@@ -18,18 +20,28 @@ pub fn density(f: &FluidState, nb: &Neighbourhood, kernel: Kernel) -> Vec<f64> {
 }
 
 pub fn density_into(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
+    // the kernel known at compile time, so its `match` folds out of the pair loop
+    match kernel.kind {
+        KernelKind::CubicSpline => density_pass(f, nb, Kernel::new(KernelKind::CubicSpline), rho),
+        KernelKind::Wendland => density_pass(f, nb, Kernel::new(KernelKind::Wendland), rho),
+    }
+}
+
+#[inline(always)]
+fn density_pass(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
     let (x, m, h) = (&f.x, &f.m, &f.h);
     let uniform = uniform_inv_h(h);
     rho.par_iter_mut()
         .enumerate()
         .with_min_len(64)
         .for_each(|(i, out)| {
-            let mut s = m[i] * kernel.w(0.0, h[i]);
+            let (xi, hi) = (x[i], h[i]);
+            let mut s = m[i] * kernel.w(0.0, hi);
             for &j in nb.ff.of(i) {
                 let j = j as usize;
-                let inv_h = uniform.unwrap_or_else(|| 2.0 / (h[i] + h[j]));
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
                 // zero beyond the support: no branch needed
-                s += m[j] * kernel.w_inv((x[i] - x[j]).length(), inv_h);
+                s += m[j] * kernel.w_inv((xi - x[j]).length(), inv_h);
             }
             *out = s;
         });
@@ -41,8 +53,28 @@ pub fn uniform_inv_h(h: &[f64]) -> Option<f64> {
     h.iter().all(|&x| x == first).then(|| 1.0 / first)
 }
 
-/// Linear EOS P = K (rho / rho_0 - 1).
-pub fn pressure_into(f: &mut FluidState, k: f64) {
+/// Equation of state of a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Eos {
+    /// P = K (rho / rho_0 - 1), K [Pa] (the cell model, physics.md 2.3).
+    Linear { k: f64 },
+    /// Tait: P = B ((rho / rho_0)^gamma - 1), clamped at P >= 0, B [Pa] (the dam-break benchmark;
+    /// the clamp is SPlisHSPlasH's WCSPH, since a summation density is deficient at a free surface).
+    Tait { b: f64, gamma: i32 },
+}
+
+impl Eos {
+    #[inline(always)]
+    pub fn pressure(&self, rho: f64, rho0: f64) -> f64 {
+        match *self {
+            Eos::Linear { k } => k * (rho / rho0 - 1.0),
+            Eos::Tait { b, gamma } => (b * ((rho / rho0).powi(gamma) - 1.0)).max(0.0),
+        }
+    }
+}
+
+/// Pressure and P / rho^2 of every particle from its density.
+pub fn pressure_into(f: &mut FluidState, eos: Eos) {
     let FluidState {
         rho,
         rho0,
@@ -55,9 +87,9 @@ pub fn pressure_into(f: &mut FluidState, k: f64) {
         .zip(p_rho2.par_iter_mut())
         .zip(rho.par_iter())
         .zip(rho0.par_iter())
-        .with_min_len(256)
+        .with_min_len(1024)
         .for_each(|(((p, pr2), rho), rho0)| {
-            *p = k * (rho / rho0 - 1.0);
+            *p = eos.pressure(*rho, *rho0);
             *pr2 = *p / (rho * rho);
         });
 }

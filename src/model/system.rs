@@ -36,7 +36,7 @@ pub struct System {
     /// Dryness state that drives the wall contraction.
     pub x_over_x0: f64,
     pub dt: f64,
-    pub compression_modulus: f64,
+    pub eos: sph::Eos,
     pub h0: f64,
     pub h_update: HUpdate,
     pub flux: Vec<CellFlux>,
@@ -51,6 +51,9 @@ pub struct System {
     pub r0_wall_fluid: f64,
     /// 1/h while every fluid particle has the same h, refreshed in `evaluate`.
     pub uniform_inv_h: Option<f64>,
+    /// Wall particles held in place (boundary particles of a benchmark tank): not integrated,
+    /// and the forces on them are not computed.
+    pub wall_fixed: bool,
 }
 
 impl System {
@@ -62,6 +65,7 @@ impl System {
             kernel: self.kernel,
             x_over_x0: self.x_over_x0,
             uniform_inv_h: self.uniform_inv_h,
+            wall_forces: !self.wall_fixed,
         }
     }
 
@@ -74,7 +78,7 @@ impl System {
             let mut rho = std::mem::take(&mut self.state.fluid.rho);
             sph::density_into(&self.state.fluid, &self.nb, self.kernel, &mut rho);
             self.state.fluid.rho = rho;
-            sph::pressure_into(&mut self.state.fluid, self.compression_modulus);
+            sph::pressure_into(&mut self.state.fluid, self.eos);
         }
         let mut forces = std::mem::take(&mut self.forces);
         forces.clear();
@@ -85,7 +89,11 @@ impl System {
             }
         }
         let s = &mut self.state;
-        let inv_mw = 1.0 / s.wall.mass;
+        let inv_mw = if self.wall_fixed {
+            0.0
+        } else {
+            1.0 / s.wall.mass
+        };
         for (a, f) in s.wall.a.iter_mut().zip(&forces.wall) {
             *a = *f * inv_mw;
         }

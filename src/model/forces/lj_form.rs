@@ -64,9 +64,11 @@ pub(crate) fn add_wall_fluid(ctx: &Ctx, out: &mut Forces, form: &LjForm, r_lo: f
     gather(&mut out.fluid, |i| {
         fw.of(i).iter().map(|&k| pair(xf[i], xw[k as usize])).sum()
     });
-    gather(&mut out.wall, |k| {
-        wf.of(k).iter().map(|&i| pair(xw[k], xf[i as usize])).sum()
-    });
+    if ctx.wall_forces {
+        gather(&mut out.wall, |k| {
+            wf.of(k).iter().map(|&i| pair(xw[k], xf[i as usize])).sum()
+        });
+    }
 }
 
 /// Sum over wall-fluid pairs of `e(r)` for r < r_hi.

@@ -2,10 +2,12 @@
 //! arrays and reads a [`Ctx`]; it declares the fields it reads and the neighbour lists it needs,
 //! so a scene builds only the terms it uses and searches only the pairs they need.
 
+pub mod gravity;
 pub mod lj_attraction;
 pub mod lj_form;
 pub mod lj_repulsion;
 pub mod prescribed_pressure;
+pub mod sph_fluid;
 pub mod sph_pressure;
 pub mod sph_viscosity;
 pub mod wall_bending;
@@ -29,6 +31,8 @@ pub struct Ctx<'a> {
     pub x_over_x0: f64,
     /// 1/h when all fluid particles share one h (saves a division per pair).
     pub uniform_inv_h: Option<f64>,
+    /// Whether forces on wall particles are wanted (false when the walls are held fixed).
+    pub wall_forces: bool,
 }
 
 /// Caller-owned force accumulators [N].

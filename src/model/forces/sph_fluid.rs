@@ -1,0 +1,77 @@
+//! The SPH pressure (sph_pressure.rs) and Morris viscosity (sph_viscosity.rs) forces evaluated
+//! in one pass over the fluid-fluid pairs (seed eq. 1, F^p + F^v; physics.md 2.4):
+//!
+//!   F_i = - m_i sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W_ij
+//!         + m_i sum_j m_j (mu_i + mu_j)/(rho_i rho_j) (x_ij . grad_i W_ij)/(r_ij^2 + eta^2) v_ij
+//!
+//! Both need the same r_ij and (1/r) dW/dr per pair, and a pair's neighbour data is loaded once
+//! instead of twice, so a scene with both terms on uses this one. The two single-term files stay
+//! the reference: a test holds this pass equal to their sum. Units as there: N.
+
+use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use crate::model::kernel::Kernel;
+use crate::model::params::KernelKind;
+use glam::DVec3;
+
+pub struct SphPressureViscosity {
+    /// Dynamic viscosity mu [Pa s] (uniform).
+    pub mu: f64,
+    /// eta^2 / h_ij^2.
+    pub eta2: f64,
+}
+
+impl SphPressureViscosity {
+    /// The pass with the kernel known at compile time (so its `match` folds away).
+    #[inline(always)]
+    fn pass(&self, ctx: &Ctx, out: &mut Forces, k: Kernel) {
+        let f = &ctx.state.fluid;
+        let (x, v, m, rho, pr, h) = (&f.x, &f.v_pred, &f.m, &f.rho, &f.p_rho2, &f.h);
+        let ff = &ctx.nb.ff;
+        let (two_mu, eta2) = (2.0 * self.mu, self.eta2);
+        let uniform = ctx.uniform_inv_h;
+        gather(&mut out.fluid, |i| {
+            let (xi, vi, pri, hi) = (x[i], v[i], pr[i], h[i]);
+            let (mut acc_p, mut acc_v) = (DVec3::ZERO, DVec3::ZERO);
+            for &j in ff.of(i) {
+                let j = j as usize;
+                let d = xi - x[j];
+                let r2 = d.length_squared();
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
+                // zero beyond the support; (1/r) dW/dr is finite at r = 0
+                let g = k.dw_over_r(r2.sqrt(), inv_h);
+                acc_p -= (m[j] * (pri + pr[j]) * g) * d;
+                let xdw = r2 * g;
+                acc_v += (m[j] / rho[j] * xdw / (r2 + eta2 / (inv_h * inv_h))) * (vi - v[j]);
+            }
+            m[i] * (acc_p + (two_mu / rho[i]) * acc_v)
+        });
+    }
+}
+
+impl ForceTerm for SphPressureViscosity {
+    fn name(&self) -> &'static str {
+        "sph_pressure_viscosity"
+    }
+    fn reads(&self) -> &'static [Field] {
+        &[
+            Field::Position,
+            Field::Velocity,
+            Field::Mass,
+            Field::Density,
+            Field::Pressure,
+            Field::SmoothingLength,
+        ]
+    }
+    fn needs(&self) -> Needs {
+        Needs {
+            fluid_fluid: true,
+            wall_fluid: false,
+        }
+    }
+    fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
+        match ctx.kernel.kind {
+            KernelKind::CubicSpline => self.pass(ctx, out, Kernel::new(KernelKind::CubicSpline)),
+            KernelKind::Wendland => self.pass(ctx, out, Kernel::new(KernelKind::Wendland)),
+        }
+    }
+}
