@@ -9,6 +9,30 @@ use crate::scene::dam_break::DamBreak;
 use serde_json::json;
 use std::time::Instant;
 
+/// Wall time of `steps` steps, each timed: mean, median and total [s].
+struct Timing {
+    mean: f64,
+    median: f64,
+    total: f64,
+}
+
+fn time_steps(sys: &mut crate::model::system::System, steps: usize) -> Timing {
+    let mut each = Vec::with_capacity(steps);
+    let start = Instant::now();
+    for _ in 0..steps {
+        let t = Instant::now();
+        sys.step();
+        each.push(t.elapsed().as_secs_f64());
+    }
+    let total = start.elapsed().as_secs_f64();
+    each.sort_by(f64::total_cmp);
+    Timing {
+        mean: total / steps.max(1) as f64,
+        median: each.get(each.len() / 2).copied().unwrap_or(0.0),
+        total,
+    }
+}
+
 pub fn bench_cell(
     p: &Params,
     warmup: usize,
@@ -26,13 +50,9 @@ pub fn bench_cell(
     let fluid_pairs = sys.fluid_pairs_in_support();
     let wall_fluid_pairs = sys.nb.fw.total();
     let rebuilds_before = sys.nb.rebuilds;
-    let start = Instant::now();
-    for _ in 0..steps {
-        sys.step();
-    }
-    let secs = start.elapsed().as_secs_f64();
+    let timing = time_steps(sys, steps);
+    let (secs, per_step) = (timing.total, timing.mean);
     let (nw, nf) = (sys.state.n_wall(), sys.state.n_fluid());
-    let per_step = secs / steps.max(1) as f64;
     // each fluid-fluid pair is visited from both sides by density, pressure and viscosity
     let pairs_per_step = fluid_pairs + 2 * wall_fluid_pairs;
     Ok(json!({
@@ -43,6 +63,7 @@ pub fn bench_cell(
         "steps": steps,
         "wall_seconds": secs,
         "ms_per_step": per_step * 1e3,
+        "ms_per_step_median": timing.median * 1e3,
         "steps_per_second": 1.0 / per_step,
         "particle_steps_per_second": (nw + nf) as f64 / per_step,
         "fluid_neighbours_per_particle": fluid_pairs as f64 / nf.max(1) as f64,
@@ -61,13 +82,9 @@ pub fn bench_dam_break(n: usize, warmup: usize, steps: usize, threads: usize) ->
         sys.step();
     }
     let rebuilds_before = sys.nb.rebuilds;
-    let start = Instant::now();
-    for _ in 0..steps {
-        sys.step();
-    }
-    let secs = start.elapsed().as_secs_f64();
+    let timing = time_steps(&mut sys, steps);
+    let (secs, per_step) = (timing.total, timing.mean);
     let (nw, nf) = (sys.state.n_wall(), sys.state.n_fluid());
-    let per_step = secs / steps.max(1) as f64;
     // neighbours as the peers count them: fluid within the support (self excluded) and
     // boundary particles within the wall-fluid range
     let ff = sys.fluid_pairs_in_support() as f64 / nf as f64;
@@ -84,11 +101,10 @@ pub fn bench_dam_break(n: usize, warmup: usize, steps: usize, threads: usize) ->
         .sum::<usize>() as f64
         / nf as f64;
     let vmax = f.v.iter().map(|v| v.length()).fold(0.0, f64::max);
-    let escaped = f
-        .x
-        .iter()
-        .filter(|x| x.x < 0.0 || x.y < 0.0 || x.z < 0.0 || x.x > 2.0 || x.z > 1.0)
-        .count();
+    let escaped =
+        f.x.iter()
+            .filter(|x| x.x < 0.0 || x.y < 0.0 || x.z < 0.0 || x.x > 2.0 || x.z > 1.0)
+            .count();
     // passes over the neighbour lists a step: density, pressure + viscosity, wall repulsion
     let passes = 2.0;
     json!({
@@ -107,8 +123,10 @@ pub fn bench_dam_break(n: usize, warmup: usize, steps: usize, threads: usize) ->
         "wall_seconds": secs,
         "ms_per_step": per_step * 1e3,
         "s_per_step": per_step,
+        "s_per_step_median": timing.median,
         "fluid_particle_steps_per_s": nf as f64 / per_step,
         "ns_per_fluid_particle_step": per_step * 1e9 / nf as f64,
+        "ns_per_fluid_particle_step_median": timing.median * 1e9 / nf as f64,
         "nbrs_fluid_fluid_excl_self": ff,
         "nbrs_fluid_boundary": fb,
         "neighbour_list_entries_per_particle": sys.nb.ff.total() as f64 / nf as f64,

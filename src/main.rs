@@ -370,8 +370,14 @@ fn main() -> ExitCode {
                 Ok(p) => p,
                 Err(e) => return bad_input(&[e]),
             };
-            let threads = runner::init_threads(args.threads);
-            let out = match args.scene {
+            let threads = args.threads.unwrap_or_else(runner::cores).max(1);
+            // the step runs on a worker of the pool, as in `harness run`: parallel regions then
+            // start without waking a thread from outside the pool
+            let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+                Ok(p) => p,
+                Err(e) => return bad_input(&[format!("cannot start {threads} threads: {e}")]),
+            };
+            let out = pool.install(|| match args.scene {
                 BenchScene::Cell => {
                     bench::bench_cell(&p, args.warmup.unwrap_or(2000), args.steps, threads)
                 }
@@ -381,7 +387,7 @@ fn main() -> ExitCode {
                     args.steps,
                     threads,
                 )),
-            };
+            });
             match out {
                 Ok(v) => {
                     match args.summary {

@@ -8,6 +8,7 @@ use crate::model::derived::Derived;
 use crate::model::forces::lj_attraction::LjAttraction;
 use crate::model::forces::lj_form::LjForm;
 use crate::model::forces::lj_repulsion::LjRepulsion;
+use crate::model::forces::lj_wall_fluid::LjWallFluid;
 use crate::model::forces::sph_fluid::SphPressureViscosity;
 use crate::model::forces::sph_pressure::SphPressure;
 use crate::model::forces::sph_viscosity::SphViscosity;
@@ -21,6 +22,7 @@ use crate::model::inflation::InflationConfig;
 use crate::model::kernel::Kernel;
 use crate::model::limits::{LimitInputs, Limits};
 use crate::model::monitors::Thresholds;
+use crate::model::morton;
 use crate::model::params::{Params, WcModel};
 use crate::model::sph;
 use crate::model::state::{CellRange, FluidState, State, WallState};
@@ -64,24 +66,28 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
             eta2: p.viscosity_eta2,
         }));
     }
-    if p.term_repulsion && p.lj_repulsion_n_m > 0.0 {
-        t.push(Box::new(LjRepulsion {
-            form: LjForm {
-                f0: p.lj_repulsion_n_m * lj_scale,
-                r0,
-                n1,
-                n2,
-            },
+    let form = |f0: f64| LjForm {
+        f0: f0 * lj_scale,
+        r0,
+        n1,
+        n2,
+    };
+    let repulsion = p.term_repulsion && p.lj_repulsion_n_m > 0.0;
+    let attraction = p.term_attraction && p.lj_attraction_n_m > 0.0;
+    if repulsion && attraction {
+        // one pass over the wall-fluid pairs for both (lj_wall_fluid.rs)
+        t.push(Box::new(LjWallFluid {
+            repulsion: form(p.lj_repulsion_n_m),
+            attraction_f0: p.lj_attraction_n_m * lj_scale,
+            rc,
         }));
-    }
-    if p.term_attraction && p.lj_attraction_n_m > 0.0 {
+    } else if repulsion {
+        t.push(Box::new(LjRepulsion {
+            form: form(p.lj_repulsion_n_m),
+        }));
+    } else if attraction {
         t.push(Box::new(LjAttraction {
-            form: LjForm {
-                f0: p.lj_attraction_n_m * lj_scale,
-                r0,
-                n1,
-                n2,
-            },
+            form: form(p.lj_attraction_n_m),
             rc,
         }));
     }
@@ -151,7 +157,9 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
             p.cell_radius_m * 1e6
         )]);
     }
+    // Morton order, so the fluid pair loops read neighbours near in memory
     let xf = fluid_shells(p.n_fluid, r_out, p.seed);
+    let xf = morton::apply(&xf, &morton::order(&xf, 2.0 * p.smoothing_length_m));
     let (nw, nf) = (mesh.vertices.len(), xf.len());
     let zeros = |n| vec![DVec3::ZERO; n];
     let state = State {

@@ -51,10 +51,20 @@ fn without_the_tank_the_fluid_centre_of_mass_falls_freely() {
     let m: f64 = f.m.iter().sum();
     let p: DVec3 = f.v.iter().zip(&f.m).map(|(v, m)| *v * *m).sum();
     let expected = -G * sys.state.t;
-    let vmax = f.v.iter().map(|v| (*v - DVec3::new(0.0, expected, 0.0)).length()).fold(0.0, f64::max);
-    assert!(vmax > 1e-3, "the jitter should set the fluid moving: {vmax}");
+    let vmax =
+        f.v.iter()
+            .map(|v| (*v - DVec3::new(0.0, expected, 0.0)).length())
+            .fold(0.0, f64::max);
+    assert!(
+        vmax > 1e-3,
+        "the jitter should set the fluid moving: {vmax}"
+    );
     let v_com = p / m;
-    assert!((v_com.y - expected).abs() < 1e-9 * G * sys.state.t, "{} vs {expected}", v_com.y);
+    assert!(
+        (v_com.y - expected).abs() < 1e-9 * G * sys.state.t,
+        "{} vs {expected}",
+        v_com.y
+    );
     assert!(v_com.x.abs() < 1e-12 && v_com.z.abs() < 1e-12, "{v_com}");
 }
 
@@ -68,15 +78,23 @@ fn the_tank_holds_the_collapsing_column() {
     }
     let f = &sys.state.fluid;
     let front = f.x.iter().map(|x| x.x).fold(0.0, f64::max);
-    assert!(front > 1.0 + 0.5 * dx, "the column should have started to collapse: front {front}");
+    assert!(
+        front > 1.0 + 0.5 * dx,
+        "the column should have started to collapse: front {front}"
+    );
     for x in &f.x {
         assert!(x.is_finite());
-        assert!(x.x > 0.0 && x.x < TANK[0] && x.y > 0.0 && x.z > 0.0 && x.z < TANK[2], "{x}");
+        assert!(
+            x.x > 0.0 && x.x < TANK[0] && x.y > 0.0 && x.z > 0.0 && x.z < TANK[2],
+            "{x}"
+        );
     }
-    let closest = f
-        .x
-        .iter()
-        .flat_map(|a| sys.state.wall.x.iter().map(move |b| (*a - *b).length()))
-        .fold(f64::MAX, f64::min);
-    assert!(closest > 0.5 * dx, "fluid {closest} from a boundary particle");
+    let closest =
+        f.x.iter()
+            .flat_map(|a| sys.state.wall.x.iter().map(move |b| (*a - *b).length()))
+            .fold(f64::MAX, f64::min);
+    assert!(
+        closest > 0.5 * dx,
+        "fluid {closest} from a boundary particle"
+    );
 }

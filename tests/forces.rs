@@ -5,6 +5,7 @@ use crate::common::{build, small_params};
 use cellsph::model::forces::lj_attraction::LjAttraction;
 use cellsph::model::forces::lj_form::LjForm;
 use cellsph::model::forces::lj_repulsion::LjRepulsion;
+use cellsph::model::forces::lj_wall_fluid::LjWallFluid;
 use cellsph::model::forces::prescribed_pressure::PrescribedPressure;
 use cellsph::model::forces::sph_fluid::SphPressureViscosity;
 use cellsph::model::forces::sph_pressure::SphPressure;
@@ -141,6 +142,51 @@ fn lj_repulsion_and_attraction_are_minus_the_gradient_of_their_energy() {
 }
 
 #[test]
+fn fused_wall_fluid_lj_pass_equals_the_two_terms_and_is_conservative() {
+    let mut s = jittered();
+    let r0 = s.r0_wall_fluid;
+    let form = |f0| LjForm {
+        f0,
+        r0,
+        n1: 12,
+        n2: 6,
+    };
+    let fused = LjWallFluid {
+        repulsion: form(5e-12),
+        attraction_f0: 1e-11,
+        rc: 2.0 * r0,
+    };
+    let rep = LjRepulsion { form: form(5e-12) };
+    let att = LjAttraction {
+        form: form(1e-11),
+        rc: 2.0 * r0,
+    };
+    let a = forces_of(&s, &fused);
+    let mut b = forces_of(&s, &rep);
+    let c = forces_of(&s, &att);
+    for (x, y) in b.wall.iter_mut().zip(&c.wall) {
+        *x += *y;
+    }
+    for (x, y) in b.fluid.iter_mut().zip(&c.fluid) {
+        *x += *y;
+    }
+    let largest = b.fluid.iter().map(|v| v.length()).fold(0.0, f64::max);
+    assert!(largest > 0.0);
+    for (x, y) in a
+        .wall
+        .iter()
+        .zip(&b.wall)
+        .chain(a.fluid.iter().zip(&b.fluid))
+    {
+        assert!((*x - *y).length() <= 1e-12 * largest, "{x} vs {y}");
+    }
+    let e = fused.energy(&s.ctx()).unwrap();
+    let e2 = rep.energy(&s.ctx()).unwrap() + att.energy(&s.ctx()).unwrap();
+    assert!((e - e2).abs() <= 1e-12 * e2.abs(), "{e} vs {e2}");
+    check_gradient(&mut s, &fused, 1e-5);
+}
+
+#[test]
 fn lj_pair_force_has_the_published_magnitudes() {
     // physics.md 2.5: f0 = 5e-12 N m, r0 = 4 um, (12,6): F(0.9 r0) = 2.3e-6 N, F(0.8 r0) = 1.7e-5 N
     let form = LjForm {
@@ -219,8 +265,7 @@ fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
     }
     for expected in [
         "sph_pressure_viscosity",
-        "lj_repulsion",
-        "lj_attraction",
+        "lj_wall_fluid",
         "wall_spring",
         "wall_damping",
         "wall_bending",

@@ -15,6 +15,8 @@ pub struct CellGrid {
     /// start[c]..start[c+1] indexes `items` for cell c
     start: Vec<u32>,
     items: Vec<u32>,
+    /// The points in `items` order, so a scan over a run of cells reads memory in sequence.
+    sorted: Vec<DVec3>,
 }
 
 impl CellGrid {
@@ -56,8 +58,13 @@ impl CellGrid {
             dims,
             start: vec![0; dims[0] * dims[1] * dims[2] + 1],
             items: vec![0; points.len()],
+            sorted: Vec::new(),
         };
-        let cells: Vec<usize> = points.iter().map(|p| grid.cell_of(*p)).collect();
+        let cells: Vec<usize> = points
+            .par_iter()
+            .with_min_len(4096)
+            .map(|p| grid.cell_of(*p))
+            .collect();
         for &c in &cells {
             grid.start[c + 1] += 1;
         }
@@ -69,6 +76,7 @@ impl CellGrid {
             grid.items[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
+        grid.sorted = grid.items.iter().map(|&i| points[i as usize]).collect();
         grid
     }
 
@@ -90,23 +98,28 @@ impl CellGrid {
         (z * self.dims[1] + y) * self.dims[0] + x
     }
 
-    /// Calls `f(j, r2)` for every point j with |points[j] - q|^2 < radius^2, in ascending j.
-    pub fn neighbours_of(&self, points: &[DVec3], q: DVec3, radius: f64, out: &mut Vec<u32>) {
+    /// The indices j of every point with |points[j] - q| < radius, ascending, into `out`.
+    pub fn neighbours_of(&self, q: DVec3, radius: f64, out: &mut Vec<u32>) {
         out.clear();
         let r2 = radius * radius;
         let lo = self.coords(q - DVec3::splat(radius));
         let hi = self.coords(q + DVec3::splat(radius));
         for z in lo[2]..=hi[2] {
             for y in lo[1]..=hi[1] {
+                // one contiguous run of cells along x
                 let row = (z * self.dims[1] + y) * self.dims[0];
-                let (a, b) = (self.start[row + lo[0]], self.start[row + hi[0] + 1]);
-                for &j in &self.items[a as usize..b as usize] {
-                    if (points[j as usize] - q).length_squared() < r2 {
+                let (a, b) = (
+                    self.start[row + lo[0]] as usize,
+                    self.start[row + hi[0] + 1] as usize,
+                );
+                for (p, &j) in self.sorted[a..b].iter().zip(&self.items[a..b]) {
+                    if (*p - q).length_squared() < r2 {
                         out.push(j);
                     }
                 }
             }
         }
+        // ascending j: the pair loops then read neighbour data in memory order
         out.sort_unstable();
     }
 }
@@ -135,30 +148,60 @@ impl PairList {
         radius: f64,
         keep: impl Fn(usize, usize) -> bool + Sync,
     ) -> PairList {
+        const CHUNK: usize = 512;
         let grid = CellGrid::build(points, radius.max(1e-12));
-        let rows: Vec<Vec<u32>> = queries
-            .par_iter()
+        // each chunk of queries fills its own (row lengths, indices); the chunks are then
+        // concatenated in order, so the lists do not depend on the thread count
+        let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
+            .par_chunks(CHUNK)
             .enumerate()
-            .map_init(Vec::new, |buf, (i, q)| {
-                grid.neighbours_of(points, *q, radius, buf);
-                buf.iter()
-                    .copied()
-                    .filter(|&j| keep(i, j as usize))
-                    .collect()
+            .map(|(c, qs)| {
+                let (mut lens, mut idx) = (Vec::with_capacity(qs.len()), Vec::new());
+                let mut buf = Vec::new();
+                for (k, q) in qs.iter().enumerate() {
+                    let i = c * CHUNK + k;
+                    grid.neighbours_of(*q, radius, &mut buf);
+                    let before = idx.len();
+                    idx.extend(buf.iter().copied().filter(|&j| keep(i, j as usize)));
+                    lens.push((idx.len() - before) as u32);
+                }
+                (lens, idx)
             })
             .collect();
-        let mut offsets = Vec::with_capacity(rows.len() + 1);
+        let total = chunks.iter().map(|c| c.1.len()).sum();
+        let mut offsets = Vec::with_capacity(queries.len() + 1);
+        let mut idx = Vec::with_capacity(total);
         offsets.push(0u32);
-        let mut idx = Vec::with_capacity(rows.iter().map(Vec::len).sum());
-        for r in rows {
-            idx.extend_from_slice(&r);
-            offsets.push(idx.len() as u32);
+        for (lens, part) in chunks {
+            let base = idx.len() as u32;
+            let mut acc = base;
+            for l in lens {
+                acc += l;
+                offsets.push(acc);
+            }
+            idx.extend_from_slice(&part);
         }
         PairList { offsets, idx }
     }
 
+    /// For each entry, the row (query) that holds it.
+    pub fn owners(&self) -> Vec<u32> {
+        let mut o = Vec::with_capacity(self.idx.len());
+        for i in 0..self.offsets.len() - 1 {
+            o.extend(std::iter::repeat_n(i as u32, self.of(i).len()));
+        }
+        o
+    }
+
     /// The transposed lists: for each of `n_points` points, the queries that list it.
     pub fn transpose(&self, n_points: usize) -> PairList {
+        self.transpose_with_entries(n_points).0
+    }
+
+    /// The transposed lists and, for each of their entries, the position in `self.idx` of the
+    /// same pair (so a per-pair value computed along these lists can be summed along the
+    /// transposed ones without computing it again).
+    pub fn transpose_with_entries(&self, n_points: usize) -> (PairList, Vec<u32>) {
         let mut offsets = vec![0u32; n_points + 1];
         for &j in &self.idx {
             offsets[j as usize + 1] += 1;
@@ -168,14 +211,18 @@ impl PairList {
         }
         let mut fill = offsets.clone();
         let mut idx = vec![0u32; self.idx.len()];
+        let mut entry = vec![0u32; self.idx.len()];
         // queries visited in ascending order, so each transposed row is sorted
         for i in 0..self.offsets.len() - 1 {
-            for &j in self.of(i) {
-                idx[fill[j as usize] as usize] = i as u32;
+            let first = self.offsets[i];
+            for (e, &j) in self.of(i).iter().enumerate() {
+                let slot = fill[j as usize] as usize;
+                idx[slot] = i as u32;
+                entry[slot] = first + e as u32;
                 fill[j as usize] += 1;
             }
         }
-        PairList { offsets, idx }
+        (PairList { offsets, idx }, entry)
     }
 }
 
@@ -210,7 +257,18 @@ mod tests {
                 .collect();
             assert_eq!(list.of(i), brute.as_slice());
         }
-        let t = list.transpose(pts.len());
+        let (t, entry) = list.transpose_with_entries(pts.len());
+        for k in 0..pts.len() {
+            for (e, &i) in t.of(k).iter().enumerate() {
+                let src = entry[t.offsets[k] as usize + e] as usize;
+                assert_eq!(
+                    list.idx[src] as usize, k,
+                    "entry map points at the same pair"
+                );
+                assert!(list.offsets[i as usize] as usize <= src);
+                assert!(src < list.offsets[i as usize + 1] as usize);
+            }
+        }
         for i in 0..pts.len() {
             assert_eq!(
                 t.of(i),

@@ -20,17 +20,37 @@ pub fn density(f: &FluidState, nb: &Neighbourhood, kernel: Kernel) -> Vec<f64> {
 }
 
 pub fn density_into(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
+    density_with(f, nb, kernel, uniform_inv_h(&f.h), rho);
+}
+
+/// As [`density_into`], with 1/h given when every particle shares one h.
+pub fn density_with(
+    f: &FluidState,
+    nb: &Neighbourhood,
+    kernel: Kernel,
+    uniform: Option<f64>,
+    rho: &mut [f64],
+) {
     // the kernel known at compile time, so its `match` folds out of the pair loop
     match kernel.kind {
-        KernelKind::CubicSpline => density_pass(f, nb, Kernel::new(KernelKind::CubicSpline), rho),
-        KernelKind::Wendland => density_pass(f, nb, Kernel::new(KernelKind::Wendland), rho),
+        KernelKind::CubicSpline => {
+            density_pass(f, nb, Kernel::new(KernelKind::CubicSpline), uniform, rho)
+        }
+        KernelKind::Wendland => {
+            density_pass(f, nb, Kernel::new(KernelKind::Wendland), uniform, rho)
+        }
     }
 }
 
 #[inline(always)]
-fn density_pass(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
+fn density_pass(
+    f: &FluidState,
+    nb: &Neighbourhood,
+    kernel: Kernel,
+    uniform: Option<f64>,
+    rho: &mut [f64],
+) {
     let (x, m, h) = (&f.x, &f.m, &f.h);
-    let uniform = uniform_inv_h(h);
     rho.par_iter_mut()
         .enumerate()
         .with_min_len(64)

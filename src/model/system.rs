@@ -10,6 +10,7 @@ use crate::model::sph;
 use crate::model::state::State;
 use crate::model::topology::WallTopology;
 use crate::model::verlet::Neighbourhood;
+use rayon::prelude::*;
 
 /// Mass transfer of one cell (physics.md 2.11).
 #[derive(Clone, Debug)]
@@ -76,7 +77,13 @@ impl System {
         self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
         if self.nb.want_ff || !self.state.fluid.x.is_empty() {
             let mut rho = std::mem::take(&mut self.state.fluid.rho);
-            sph::density_into(&self.state.fluid, &self.nb, self.kernel, &mut rho);
+            sph::density_with(
+                &self.state.fluid,
+                &self.nb,
+                self.kernel,
+                self.uniform_inv_h,
+                &mut rho,
+            );
             self.state.fluid.rho = rho;
             sph::pressure_into(&mut self.state.fluid, self.eos);
         }
@@ -94,12 +101,18 @@ impl System {
         } else {
             1.0 / s.wall.mass
         };
-        for (a, f) in s.wall.a.iter_mut().zip(&forces.wall) {
-            *a = *f * inv_mw;
-        }
-        for ((a, f), m) in s.fluid.a.iter_mut().zip(&forces.fluid).zip(&s.fluid.m) {
-            *a = *f / *m;
-        }
+        s.wall
+            .a
+            .par_iter_mut()
+            .zip(forces.wall.par_iter())
+            .with_min_len(1024)
+            .for_each(|(a, f)| *a = *f * inv_mw);
+        s.fluid
+            .a
+            .par_iter_mut()
+            .zip(forces.fluid.par_iter().zip(s.fluid.m.par_iter()))
+            .with_min_len(1024)
+            .for_each(|(a, (f, m))| *a = *f / *m);
         self.forces = forces;
         for c in 0..s.cells.len() {
             self.mean_pressure[c] = sph::mean_pressure(&s.fluid, s.cells[c].fluid.clone());

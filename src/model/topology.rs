@@ -20,6 +20,9 @@ pub struct WallTopology {
     pub wc_xi: Vec<f64>,
     /// Triangles of each cell, as index ranges into `triangles`.
     pub cell_triangles: Vec<std::ops::Range<usize>>,
+    /// For each wall particle, the slots 4 d + s where it is vertex s of dihedral d (ascending),
+    /// so per-dihedral gradients can be gathered per particle in a fixed order.
+    pub dihedral_slots: crate::model::neighbours::PairList,
 }
 
 impl WallTopology {
@@ -56,6 +59,7 @@ impl WallTopology {
             dihedrals: vec![],
         };
         self.adjacency = combined.adjacency();
+        self.dihedral_slots = dihedral_slots(&self.dihedrals, positions.len());
     }
 
     /// Largest eigenvalue of the bond-graph Laplacian (power iteration): it sets the spring and
@@ -84,5 +88,20 @@ impl WallTopology {
             v = w.into_iter().map(|x| x / norm).collect();
         }
         lambda
+    }
+}
+
+/// The slots of each of `n` particles in the flattened (dihedral, vertex) array.
+fn dihedral_slots(dihedrals: &[[u32; 4]], n: usize) -> crate::model::neighbours::PairList {
+    let flat = crate::model::neighbours::PairList {
+        offsets: (0..=dihedrals.len() as u32).map(|d| 4 * d).collect(),
+        idx: dihedrals.iter().flatten().copied().collect(),
+    };
+    // the transpose lists, for each particle, the dihedrals holding it; the entry map gives
+    // the slot within the flattened array
+    let (t, entry) = flat.transpose_with_entries(n);
+    crate::model::neighbours::PairList {
+        offsets: t.offsets,
+        idx: entry,
     }
 }

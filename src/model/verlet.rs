@@ -15,6 +15,10 @@ pub struct Neighbourhood {
     pub fw: PairList,
     /// Wall k -> fluid i (the transpose of `fw`).
     pub wf: PairList,
+    /// For each entry of `wf`, the position of the same pair in `fw.idx`.
+    pub wf_entry: Vec<u32>,
+    /// For each entry of `fw`, the fluid particle whose row holds it.
+    pub fw_owner: Vec<u32>,
     /// Which lists this scene needs.
     pub want_ff: bool,
     pub want_wf: bool,
@@ -49,6 +53,12 @@ impl Neighbourhood {
         true
     }
 
+    /// Rebuilds the lists now (benchmarks time the build with this).
+    pub fn force_rebuild(&mut self, s: &State, support: f64) {
+        let h_max = s.fluid.h.iter().copied().fold(0.0, f64::max);
+        self.build(s, h_max, support);
+    }
+
     fn stale(&self, s: &State, h_max: f64, support: f64) -> bool {
         let max_disp = |now: &[DVec3], then: &[DVec3]| {
             now.iter()
@@ -76,7 +86,8 @@ impl Neighbourhood {
             self.fw = PairList::build(&s.fluid.x, &s.wall.x, self.wf_range + self.skin, |i, k| {
                 fc[i] == wc[k]
             });
-            self.wf = self.fw.transpose(s.n_wall());
+            (self.wf, self.wf_entry) = self.fw.transpose_with_entries(s.n_wall());
+            self.fw_owner = self.fw.owners();
         } else {
             self.fw = PairList {
                 offsets: vec![0; s.n_fluid() + 1],
@@ -86,6 +97,8 @@ impl Neighbourhood {
                 offsets: vec![0; s.n_wall() + 1],
                 idx: vec![],
             };
+            self.wf_entry.clear();
+            self.fw_owner.clear();
         }
         if !self.want_ff {
             self.ff = PairList {

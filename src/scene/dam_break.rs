@@ -163,7 +163,7 @@ impl DamBreak {
             }),
         ];
         let topo = WallTopology {
-            cell_triangles: vec![0..0],
+            cell_triangles: std::iter::once(0..0).collect(),
             ..Default::default()
         };
         let mut sys = System {

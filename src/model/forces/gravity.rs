@@ -32,6 +32,11 @@ impl ForceTerm for Gravity {
     }
     fn energy(&self, ctx: &Ctx) -> Option<f64> {
         let f = &ctx.state.fluid;
-        Some(-f.x.iter().zip(&f.m).map(|(x, m)| m * self.g.dot(*x)).sum::<f64>())
+        Some(
+            -f.x.iter()
+                .zip(&f.m)
+                .map(|(x, m)| m * self.g.dot(*x))
+                .sum::<f64>(),
+        )
     }
 }

@@ -45,30 +45,59 @@ fn powi_half(s2: f64, n: i32) -> f64 {
 use super::{Ctx, Forces, gather};
 use glam::DVec3;
 
-/// Adds f(r) x_ab for every wall-fluid pair of one cell with r_lo <= r < r_hi, on both sides:
-/// each fluid particle gathers over its wall neighbours and each wall particle over its fluid
-/// neighbours, so the pair forces are exactly opposite and the sums run in a fixed order.
+/// Adds f(r) x_ab for every wall-fluid pair of one cell with r_lo <= r < r_hi, on both sides.
 pub(crate) fn add_wall_fluid(ctx: &Ctx, out: &mut Forces, form: &LjForm, r_lo: f64, r_hi: f64) {
-    let (xf, xw) = (&ctx.state.fluid.x, &ctx.state.wall.x);
     let (lo2, hi2) = (r_lo * r_lo, r_hi * r_hi);
-    let pair = |a: DVec3, b: DVec3| {
-        let d = a - b;
-        let r2 = d.length_squared();
+    add_wall_fluid_pairs(ctx, out, |r2| {
         if r2 >= lo2 && r2 < hi2 && r2 > 0.0 {
-            form.scalar(r2) * d
+            form.scalar(r2)
         } else {
-            DVec3::ZERO
+            0.0
         }
-    };
-    let (fw, wf) = (&ctx.nb.fw, &ctx.nb.wf);
-    gather(&mut out.fluid, |i| {
-        fw.of(i).iter().map(|&k| pair(xf[i], xw[k as usize])).sum()
     });
-    if ctx.wall_forces {
-        gather(&mut out.wall, |k| {
-            wf.of(k).iter().map(|&i| pair(xw[k], xf[i as usize])).sum()
+}
+
+/// Adds `f(r^2) x_ik` to fluid i and its opposite to wall particle k for every listed
+/// wall-fluid pair. Each pair is evaluated once: the fluid side gathers over its wall neighbours
+/// and keeps each pair force in `out.scratch`; the wall side then sums those along the transposed
+/// lists. Both sums run in a fixed order, and the pair forces are exactly opposite.
+pub(crate) fn add_wall_fluid_pairs(ctx: &Ctx, out: &mut Forces, f: impl Fn(f64) -> f64 + Sync) {
+    use rayon::prelude::*;
+    let (xf, xw) = (&ctx.state.fluid.x, &ctx.state.wall.x);
+    let nb = ctx.nb;
+    let fw = &nb.fw;
+    if !ctx.wall_forces {
+        gather(&mut out.fluid, |i| {
+            let xi = xf[i];
+            let mut acc = DVec3::ZERO;
+            for &k in fw.of(i) {
+                let d = xi - xw[k as usize];
+                acc += f(d.length_squared()) * d;
+            }
+            acc
         });
+        return;
     }
+    let mut pair = std::mem::take(&mut out.scratch);
+    pair.resize(fw.total(), DVec3::ZERO);
+    let owner = &nb.fw_owner;
+    pair.par_iter_mut()
+        .zip(fw.idx.par_iter().zip(owner.par_iter()))
+        .with_min_len(256)
+        .for_each(|(slot, (&k, &i))| {
+            let d = xf[i as usize] - xw[k as usize];
+            *slot = f(d.length_squared()) * d;
+        });
+    gather(&mut out.fluid, |i| {
+        let (a, b) = (fw.offsets[i] as usize, fw.offsets[i + 1] as usize);
+        pair[a..b].iter().sum()
+    });
+    let (wf, entry) = (&nb.wf, &nb.wf_entry);
+    gather(&mut out.wall, |k| {
+        let (a, b) = (wf.offsets[k] as usize, wf.offsets[k + 1] as usize);
+        -entry[a..b].iter().map(|&e| pair[e as usize]).sum::<DVec3>()
+    });
+    out.scratch = pair;
 }
 
 /// Sum over wall-fluid pairs of `e(r)` for r < r_hi.

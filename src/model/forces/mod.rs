@@ -6,6 +6,7 @@ pub mod gravity;
 pub mod lj_attraction;
 pub mod lj_form;
 pub mod lj_repulsion;
+pub mod lj_wall_fluid;
 pub mod prescribed_pressure;
 pub mod sph_fluid;
 pub mod sph_pressure;
@@ -35,11 +36,13 @@ pub struct Ctx<'a> {
     pub wall_forces: bool,
 }
 
-/// Caller-owned force accumulators [N].
+/// Caller-owned force accumulators [N], and a scratch buffer terms may use for per-pair or
+/// per-element values (so no term allocates in the step).
 #[derive(Clone, Debug, Default)]
 pub struct Forces {
     pub wall: Vec<DVec3>,
     pub fluid: Vec<DVec3>,
+    pub scratch: Vec<DVec3>,
 }
 
 impl Forces {
@@ -47,6 +50,7 @@ impl Forces {
         Forces {
             wall: vec![DVec3::ZERO; n_wall],
             fluid: vec![DVec3::ZERO; n_fluid],
+            scratch: Vec::new(),
         }
     }
     pub fn clear(&mut self) {

@@ -8,7 +8,7 @@
 //! phi = atan2((B x A) . G / |G|, A . B). phi_0 = the initial angle (near +-pi on the sphere, so the
 //! difference is always wrapped into (-pi, pi]). k_b [N m/rad]; zero force on the initial mesh.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
@@ -30,23 +30,26 @@ pub fn dihedral_gradient(xi: DVec3, xj: DVec3, xk: DVec3, xl: DVec3) -> (f64, [D
     let (a, b) = (f.cross(g), h.cross(g));
     let (a2, b2) = (a.length_squared(), b.length_squared());
     let gl = g.length();
-    let phi = (b.cross(a).dot(g) / gl).atan2(a.dot(b));
     if a2 == 0.0 || b2 == 0.0 || gl == 0.0 {
-        return (phi, [DVec3::ZERO; 4]);
+        return ((b.cross(a).dot(g) / gl).atan2(a.dot(b)), [DVec3::ZERO; 4]);
     }
-    let di = -gl / a2 * a;
-    let dl = gl / b2 * b;
-    let fg = f.dot(g) / (a2 * gl) * a;
-    let hg = h.dot(g) / (b2 * gl) * b;
-    let dj = gl / a2 * a + fg - hg;
-    let dk = -gl / b2 * b - fg + hg;
+    // three reciprocals instead of five divisions
+    let (inv_a2, inv_b2, inv_gl) = (1.0 / a2, 1.0 / b2, 1.0 / gl);
+    let phi = (b.cross(a).dot(g) * inv_gl).atan2(a.dot(b));
+    let di = (-gl * inv_a2) * a;
+    let dl = (gl * inv_b2) * b;
+    let fg = (f.dot(g) * inv_a2 * inv_gl) * a;
+    let hg = (h.dot(g) * inv_b2 * inv_gl) * b;
+    let dj = -di + fg - hg;
+    let dk = -dl - fg + hg;
     (phi, [di, dj, dk, dl])
 }
 
-/// phi - phi_0 wrapped into (-pi, pi].
+/// phi - phi_0 wrapped into (-pi, pi]. Both angles come from atan2, so the difference lies in
+/// (-2 pi, 2 pi) and one shift suffices (no fmod in the loop); larger inputs are reduced first.
 #[inline]
 pub fn wrap_angle(d: f64) -> f64 {
-    let mut d = d % TAU;
+    let mut d = if d.abs() < TAU { d } else { d % TAU };
     if d > PI {
         d -= TAU;
     } else if d <= -PI {
@@ -66,17 +69,30 @@ impl ForceTerm for WallBending {
         Needs::default()
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
+        use rayon::prelude::*;
         let x = &ctx.state.wall.x;
         let t = ctx.topo;
-        // Scatter over dihedrals in a fixed order: serial, and cheap next to the fluid pairs.
-        for (d, phi0) in t.dihedrals.iter().zip(&t.phi0) {
-            let p = d.map(|i| x[i as usize]);
-            let (phi, grad) = dihedral_gradient(p[0], p[1], p[2], p[3]);
-            let c = -self.k_b * wrap_angle(phi - phi0);
-            for (a, g) in d.iter().zip(grad) {
-                out.wall[*a as usize] += c * g;
-            }
-        }
+        // per-dihedral forces on its four vertices into the scratch buffer (in parallel), then
+        // each particle gathers its slots in a fixed order
+        let mut slots = std::mem::take(&mut out.scratch);
+        slots.resize(4 * t.dihedrals.len(), DVec3::ZERO);
+        slots
+            .par_chunks_mut(4)
+            .zip(t.dihedrals.par_iter().zip(t.phi0.par_iter()))
+            .with_min_len(128)
+            .for_each(|(s, (d, phi0))| {
+                let p = d.map(|i| x[i as usize]);
+                let (phi, grad) = dihedral_gradient(p[0], p[1], p[2], p[3]);
+                let c = -self.k_b * wrap_angle(phi - phi0);
+                for (o, g) in s.iter_mut().zip(grad) {
+                    *o = c * g;
+                }
+            });
+        let incidence = &t.dihedral_slots;
+        gather(&mut out.wall, |k| {
+            incidence.of(k).iter().map(|&e| slots[e as usize]).sum()
+        });
+        out.scratch = slots;
     }
     fn energy(&self, ctx: &Ctx) -> Option<f64> {
         let x = &ctx.state.wall.x;
@@ -92,5 +108,31 @@ impl ForceTerm for WallBending {
                 })
                 .sum(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_lands_in_the_half_open_interval() {
+        for (d, w) in [
+            (0.5, 0.5),
+            (PI, PI),
+            (-PI, PI),
+            (3.5, 3.5 - TAU),
+            (-3.5, TAU - 3.5),
+            (6.0, 6.0 - TAU),
+            (-6.0, TAU - 6.0),
+            (7.0, 7.0 - TAU),
+            (-20.0, -20.0 + 3.0 * TAU),
+        ] {
+            assert!(
+                (wrap_angle(d) - w).abs() < 1e-12,
+                "{d}: {} vs {w}",
+                wrap_angle(d)
+            );
+        }
     }
 }

@@ -1,0 +1,154 @@
+"""Writes reports/performance/README.md (to stdout) from the figures bench/compare-peers.sh left
+in its data folder: the dam break side by side with the peers, thread scaling, cost against
+particle count, the paper-resolution cell and the default harness simulate.
+
+Each figure is the median over the repeats of a run's median ms per step; each ratio is taken
+within one repeat (the same minutes of the same machine) and then the median of those is shown.
+"""
+import glob
+import json
+import os
+import re
+import statistics
+import sys
+
+data = sys.argv[1]
+
+
+def load(pattern):
+    out = {}
+    for f in sorted(glob.glob(os.path.join(data, pattern))):
+        m = re.search(r'_t(\d+)(?:_r(\d+))?\.json$', f)
+        try:
+            out[(os.path.basename(f), int(m.group(1)), int(m.group(2) or 0))] = json.load(open(f))
+        except (ValueError, OSError):
+            pass
+    return out
+
+
+def ms(d):
+    return 1e3 * d.get('s_per_step_median', d['s_per_step'])
+
+
+def med(xs):
+    xs = [x for x in xs if x is not None]
+    return statistics.median(xs) if xs else None
+
+
+def fmt(x, spec='.1f'):
+    return '-' if x is None else format(x, spec)
+
+
+machine = json.load(open(os.path.join(data, 'machine.json')))
+codes = [
+    ('cellsph', 'cellsph (f64, kick-drift-kick, Verlet lists)', 'dam_cellsph'),
+    ('splash-akinci', 'SPlisHSPlasH 2.19.0 WCSPH, Akinci boundary particles (f32, AVX2)', 'dam_splash-akinci'),
+    ('splash-volmap', 'SPlisHSPlasH 2.19.0 WCSPH, volume-map boundary (f32, AVX2)', 'dam_splash-volmap'),
+    ('pysph', 'PySPH 1.0b2 WCSPH, EPEC, OpenMP', 'dam_pysph'),
+]
+runs = {key: load(prefix + '_n*_t*_r*.json') for key, _, prefix in codes}
+reps = sorted({r for v in runs.values() for (_, _, r) in v})
+n_side = next((d['nside'] for d in runs['cellsph'].values()), None)
+
+
+def per_rep(key, th):
+    return {r: d for (_, t, r), d in runs[key].items() if t == th}
+
+
+print('# Performance: cellsph against PySPH and SPlisHSPlasH\n')
+print('Written by `bench/performance_report.py` from the figures `bench/compare-peers.sh` measured '
+      '(in `data/`). Regenerate with `bash bench/compare-peers.sh`.\n')
+print('**Machine:** %s, %s cores, %s, %s; %s; cellsph %s; measured %s.\n' % (
+    machine['cpu'], machine['cores'], machine['memory'], machine['kernel'], machine['rustc'],
+    machine['cellsph_rev'], machine['date']))
+print('Each ms/step is the median over %d repeats of a run\'s median step time; a ratio is taken '
+      'within one repeat (peers and cellsph run back to back) and the median of the ratios is '
+      'shown. This machine is shared and noisy: compare ratios, not absolute times across '
+      'reports.\n' % len(reps))
+
+print('## The dam break, n = %s (%s fluid particles), side by side\n' % (
+    n_side, fmt(next((d['n_fluid'] for d in runs['cellsph'].values()), None), 'd')))
+print('The peers\' case (`../shared/bench/peers/README.md`): cubic spline with support 2dx, '
+      'WCSPH, fixed dt = 0.25 h / (1.1 c0), 150 timed steps (PySPH 70) after 10 untimed. cellsph '
+      'evaluates 2 neighbour passes a step (density; pressure + viscosity) and the wall-fluid '
+      'repulsion on the few fluid-boundary pairs; SPlisHSPlasH WCSPH 3 (density, viscosity, '
+      'pressure) and a neighbour search every step; PySPH 2 right-hand-side evaluations a '
+      'step (EPEC).\n')
+print('| code | threads | ms/step | fluid particle-steps/s | neighbours f-f + f-b | cellsph faster by |')
+print('|---|---:|---:|---:|---|---:|')
+for key, label, _ in codes:
+    for th in (1, 2):
+        mine, cs = per_rep(key, th), per_rep('cellsph', th)
+        if not mine:
+            continue
+        t = med([ms(d) for d in mine.values()])
+        d0 = next(iter(mine.values()))
+        nff = d0.get('nbrs_fluid_fluid_excl_self', d0.get('nbrs_fluid_fluid_incl_self', 1.0) - 1.0)
+        nfb = d0.get('nbrs_fluid_boundary', 0.0)
+        ratio = med([ms(mine[r]) / ms(cs[r]) for r in mine if r in cs])
+        print('| %s | %d | %s | %s | %.1f + %.1f | %s |' % (
+            label, th, fmt(t, '.2f'), fmt(d0['n_fluid'] / (t / 1e3), '.3g'), nff, nfb,
+            '1 (reference)' if key == 'cellsph' else fmt(ratio, '.2f') + 'x'))
+print()
+print('**Threads, 1 to 2** (median over repeats of the ratio of one repeat\'s step times):\n')
+print('| code | speed-up 1 -> 2 threads |')
+print('|---|---:|')
+for key, label, _ in codes:
+    one, two = per_rep(key, 1), per_rep(key, 2)
+    s = med([ms(one[r]) / ms(two[r]) for r in one if r in two])
+    if s is not None:
+        print('| %s | %.2fx |' % (label, s))
+print()
+
+scale = load('scale_n*_t*_r*.json')
+if scale:
+    print('## Cost against particle count (cellsph dam break)\n')
+    print('ns per fluid particle-step; the spread is the largest over the smallest of the three '
+          'sizes at that thread count. Rebuilds are the Verlet-list rebuilds in the 150 steps '
+          '(the same motion crosses the 0.1 h skin sooner when h is larger).\n')
+    print('| n | fluid particles | threads | ms/step | ns per particle-step | rebuilds |')
+    print('|---:|---:|---:|---:|---:|---:|')
+    spread = {}
+    for th in (1, 2):
+        per_n = {}
+        for (f, t, r), d in scale.items():
+            if t == th:
+                per_n.setdefault(d['nside'], []).append(d)
+        for n in sorted(per_n):
+            ds = per_n[n]
+            t = med([ms(d) for d in ds])
+            ns = med([ms(d) * 1e6 / d['n_fluid'] for d in ds])
+            spread.setdefault(th, []).append(ns)
+            print('| %d | %d | %d | %.2f | %.0f | %d |' % (
+                n, ds[0]['n_fluid'], th, t, ns, ds[0]['neighbour_rebuilds']))
+    print()
+    for th, v in sorted(spread.items()):
+        print('- %d thread(s): largest / smallest ns per particle-step = %.2f' % (th, max(v) / min(v)))
+    print()
+
+cell = load('cell_t*.json')
+if cell:
+    print('## The paper-resolution cell (`harness bench cell`)\n')
+    print('One step mid-inflation (after 4000 untimed steps), 1000 timed steps, list rebuilds '
+          'included.\n')
+    print('| wall + fluid particles | threads | ms/step (mean) | ms/step (median) | steps/s | pair interactions/s |')
+    print('|---|---:|---:|---:|---:|---:|')
+    for (_, th, _), d in sorted(cell.items(), key=lambda kv: kv[0][1]):
+        print('| %d + %d | %d | %.3f | %.3f | %.0f | %.3g |' % (
+            d['n_wall'], d['n_fluid'], th, d['ms_per_step'], d.get('ms_per_step_median', 0),
+            d['steps_per_second'], d['pair_interactions_per_second']))
+    print()
+
+sim = os.path.join(data, 'simulate_t2.json')
+if os.path.exists(sim):
+    try:
+        d = json.load(open(sim))
+        print('## The default `harness simulate` (2 threads)\n')
+        print('| status | steps | wall time [s] | steps/s | MCE [%] | mean pressure [kPa] |')
+        print('|---|---:|---:|---:|---:|---:|')
+        print('| %s | %d | %.1f | %.0f | %.2f | %.1f |' % (
+            d['status'], d['steps'], d['wall_seconds'], d['steps_per_second'],
+            d['mce_percent'], d['mean_pressure_pa'] / 1e3))
+        print()
+    except (ValueError, KeyError, TypeError):
+        pass
