@@ -67,6 +67,75 @@ fn body() {
         }
         std::hint::black_box(acc);
     });
+    time("dihedral angles only", n, || {
+        let x = &s.state.wall.x;
+        let mut acc = 0.0;
+        for d in &s.topo.dihedrals {
+            let p = d.map(|i| x[i as usize]);
+            acc += cellsph::model::forces::wall_bending::dihedral_angle(p[0], p[1], p[2], p[3]);
+        }
+        std::hint::black_box(acc);
+    });
+    let (ys, xs): (Vec<f64>, Vec<f64>) = s
+        .topo
+        .dihedrals
+        .iter()
+        .map(|d| {
+            let x = &s.state.wall.x;
+            let p = d.map(|i| x[i as usize]);
+            let (f, g, h) = (p[0] - p[1], p[1] - p[2], p[3] - p[2]);
+            let (a, b) = (f.cross(g), h.cross(g));
+            (b.cross(a).dot(g) / g.length(), a.dot(b))
+        })
+        .unzip();
+    println!(
+        "sample y/x: {:e} {:e}  {:e} {:e}",
+        ys[0], xs[0], ys[1], xs[1]
+    );
+    time("atan2 of the mesh's (y, x)", n, || {
+        let acc: f64 = ys.iter().zip(&xs).map(|(y, x)| y.atan2(*x)).sum();
+        std::hint::black_box(acc);
+    });
+    time("atan2 of scaled (y, x)", n, || {
+        let acc: f64 = ys
+            .iter()
+            .zip(&xs)
+            .map(|(y, x)| (y * 1e20).atan2(*x * 1e20))
+            .sum();
+        std::hint::black_box(acc);
+    });
+    time("dihedral angle arguments", n, || {
+        let x = &s.state.wall.x;
+        let mut acc = 0.0;
+        for d in &s.topo.dihedrals {
+            let p = d.map(|i| x[i as usize]);
+            let (f, g, h) = (p[0] - p[1], p[1] - p[2], p[3] - p[2]);
+            let (a, b) = (f.cross(g), h.cross(g));
+            acc += b.cross(a).dot(g) / g.length() + a.dot(b);
+        }
+        std::hint::black_box(acc);
+    });
+    let mut yx = vec![(0.0, 0.0); s.topo.dihedrals.len()];
+    time("angle args, then atan2 pass", n, || {
+        let x = &s.state.wall.x;
+        for (o, d) in yx.iter_mut().zip(&s.topo.dihedrals) {
+            let p = d.map(|i| x[i as usize]);
+            let (f, g, h) = (p[0] - p[1], p[1] - p[2], p[3] - p[2]);
+            let (a, b) = (f.cross(g), h.cross(g));
+            *o = (b.cross(a).dot(g) / g.length(), a.dot(b));
+        }
+        let acc: f64 = yx.iter().map(|(y, x)| y.atan2(*x)).sum();
+        std::hint::black_box(acc);
+    });
+    time("dihedral loads only", n, || {
+        let x = &s.state.wall.x;
+        let mut acc = glam::DVec3::ZERO;
+        for d in &s.topo.dihedrals {
+            let p = d.map(|i| x[i as usize]);
+            acc += p[0] + p[1] + p[2] + p[3];
+        }
+        std::hint::black_box(acc);
+    });
     time("empty parallel region", 1000, || {
         use rayon::prelude::*;
         let mut v = [0u64; 64];
@@ -81,6 +150,17 @@ fn body() {
         nb.force_rebuild(&s.state, 2.0);
     });
     time("evaluate", n, || s.evaluate());
+    time("pressure_into", n, || {
+        cellsph::model::sph::pressure_into(&mut s.state.fluid, s.eos)
+    });
+    time("all terms in a row", n, || {
+        let mut f = Forces::zeros(s.state.n_wall(), s.state.n_fluid());
+        let ctx = s.ctx();
+        for term in &s.terms {
+            term.add_forces(&ctx, &mut f);
+        }
+        std::hint::black_box(f);
+    });
     time("wall area", n, || {
         std::hint::black_box(cellsph::model::measure::surface_area(
             &s.state.wall.x,

@@ -21,7 +21,18 @@ impl LjForm {
     pub fn scalar(&self, r2: f64) -> f64 {
         let inv_r2 = 1.0 / r2;
         let s2 = self.r0 * self.r0 * inv_r2;
-        let (a, b) = (powi_half(s2, self.n1), powi_half(s2, self.n2));
+        // the published exponent pairs by multiplication (a powi is a libm call per pair)
+        let (a, b) = match (self.n1, self.n2) {
+            (12, 6) => {
+                let s6 = s2 * s2 * s2;
+                (s6 * s6, s6)
+            }
+            (12, 4) => {
+                let s4 = s2 * s2;
+                (s4 * s4 * s4, s4)
+            }
+            _ => (powi_half(s2, self.n1), powi_half(s2, self.n2)),
+        };
         self.f0 * (a - b) * inv_r2
     }
 

@@ -43,6 +43,7 @@ pub struct Forces {
     pub wall: Vec<DVec3>,
     pub fluid: Vec<DVec3>,
     pub scratch: Vec<DVec3>,
+    pub scratch_scalar: Vec<f64>,
 }
 
 impl Forces {
@@ -51,6 +52,7 @@ impl Forces {
             wall: vec![DVec3::ZERO; n_wall],
             fluid: vec![DVec3::ZERO; n_fluid],
             scratch: Vec::new(),
+            scratch_scalar: Vec::new(),
         }
     }
     pub fn clear(&mut self) {

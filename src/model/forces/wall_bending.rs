@@ -26,23 +26,32 @@ pub fn dihedral_angle(xi: DVec3, xj: DVec3, xk: DVec3, xl: DVec3) -> f64 {
 
 /// The angle and its gradient with respect to (x_i, x_j, x_k, x_l).
 pub fn dihedral_gradient(xi: DVec3, xj: DVec3, xk: DVec3, xl: DVec3) -> (f64, [DVec3; 4]) {
+    let ([y, x], grad) = dihedral_parts(xi, xj, xk, xl);
+    (y.atan2(x), grad)
+}
+
+/// The arguments (y, x) of phi = atan2(y, x) and the gradient of phi. Kept apart from the atan2
+/// so the force pass can call atan2 in a loop of its own: with the libm call inside the
+/// geometry loop the bending pass ran 3x slower (50 ns a dihedral against 17 ns, measured).
+#[inline(always)]
+pub fn dihedral_parts(xi: DVec3, xj: DVec3, xk: DVec3, xl: DVec3) -> ([f64; 2], [DVec3; 4]) {
     let (f, g, h) = (xi - xj, xj - xk, xl - xk);
     let (a, b) = (f.cross(g), h.cross(g));
     let (a2, b2) = (a.length_squared(), b.length_squared());
     let gl = g.length();
     if a2 == 0.0 || b2 == 0.0 || gl == 0.0 {
-        return ((b.cross(a).dot(g) / gl).atan2(a.dot(b)), [DVec3::ZERO; 4]);
+        return ([b.cross(a).dot(g) / gl, a.dot(b)], [DVec3::ZERO; 4]);
     }
     // three reciprocals instead of five divisions
     let (inv_a2, inv_b2, inv_gl) = (1.0 / a2, 1.0 / b2, 1.0 / gl);
-    let phi = (b.cross(a).dot(g) * inv_gl).atan2(a.dot(b));
+    let yx = [b.cross(a).dot(g) * inv_gl, a.dot(b)];
     let di = (-gl * inv_a2) * a;
     let dl = (gl * inv_b2) * b;
     let fg = (f.dot(g) * inv_a2 * inv_gl) * a;
     let hg = (h.dot(g) * inv_b2 * inv_gl) * b;
     let dj = -di + fg - hg;
     let dk = -dl - fg + hg;
-    (phi, [di, dj, dk, dl])
+    (yx, [di, dj, dk, dl])
 }
 
 /// phi - phi_0 wrapped into (-pi, pi]. Both angles come from atan2, so the difference lies in
@@ -75,24 +84,34 @@ impl ForceTerm for WallBending {
         // per-dihedral forces on its four vertices into the scratch buffer (in parallel), then
         // each particle gathers its slots in a fixed order
         let mut slots = std::mem::take(&mut out.scratch);
+        let mut yx = std::mem::take(&mut out.scratch_scalar);
         slots.resize(4 * t.dihedrals.len(), DVec3::ZERO);
+        yx.resize(2 * t.dihedrals.len(), 0.0);
         slots
             .par_chunks_mut(4)
-            .zip(t.dihedrals.par_iter().zip(t.phi0.par_iter()))
+            .zip(yx.par_chunks_mut(2))
+            .zip(t.dihedrals.par_iter())
             .with_min_len(128)
-            .for_each(|(s, (d, phi0))| {
+            .for_each(|((s, yx), d)| {
                 let p = d.map(|i| x[i as usize]);
-                let (phi, grad) = dihedral_gradient(p[0], p[1], p[2], p[3]);
-                let c = -self.k_b * wrap_angle(phi - phi0);
-                for (o, g) in s.iter_mut().zip(grad) {
-                    *o = c * g;
-                }
+                let (args, grad) = dihedral_parts(p[0], p[1], p[2], p[3]);
+                yx.copy_from_slice(&args);
+                s.copy_from_slice(&grad);
+            });
+        slots
+            .par_chunks_mut(4)
+            .zip(yx.par_chunks(2).zip(t.phi0.par_iter()))
+            .with_min_len(128)
+            .for_each(|(s, (yx, phi0))| {
+                let c = -self.k_b * wrap_angle(yx[0].atan2(yx[1]) - phi0);
+                s.iter_mut().for_each(|g| *g *= c);
             });
         let incidence = &t.dihedral_slots;
         gather(&mut out.wall, |k| {
             incidence.of(k).iter().map(|&e| slots[e as usize]).sum()
         });
         out.scratch = slots;
+        out.scratch_scalar = yx;
     }
     fn energy(&self, ctx: &Ctx) -> Option<f64> {
         let x = &ctx.state.wall.x;
