@@ -1,7 +1,8 @@
 #!/bin/bash
 # Times cellsph and the peer SPH codes (SPlisHSPlasH, PySPH; ../shared/bench/peers) on the same
 # 3-D dam break in one go, interleaved and repeated (these machines are noisy: compare ratios from
-# one run), then the dam break at three sizes, the paper-resolution cell and the default
+# one run), then the dam break at three sizes, the paper-resolution cell (one, and four side by
+# side) and the default
 # `harness simulate`, and writes reports/performance/README.md from the figures.
 #
 # Usage: bash bench/compare-peers.sh            (about 6 minutes once the peers are installed)
@@ -74,9 +75,12 @@ for rep in $(seq 1 "$REPEATS"); do
   done
 done
 
-echo "== the paper-resolution cell"
-for th in 1 2; do
-  "$H" bench cell --steps 1000 --warmup 4000 --threads $th --summary json > "$OUT/cell_t${th}.json"
+echo "== the paper-resolution cell, and four of them"
+for cells in 1 4; do
+  for th in 1 2; do
+    "$H" bench cell --cells $cells --steps 1000 --warmup 4000 --threads $th --summary json \
+      > "$OUT/cell_c${cells}_t${th}.json"
+  done
 done
 if [ "$SIMULATE" = 1 ]; then
   echo "== the default harness simulate (2 threads)"

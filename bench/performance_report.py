@@ -126,17 +126,19 @@ if scale:
         print('- %d thread(s): largest / smallest ns per particle-step = %.2f' % (th, max(v) / min(v)))
     print()
 
-cell = load('cell_t*.json')
+cell = load('cell_c*_t*.json')
 if cell:
     print('## The paper-resolution cell (`harness bench cell`)\n')
     print('One step mid-inflation (after 4000 untimed steps), 1000 timed steps, list rebuilds '
-          'included.\n')
-    print('| wall + fluid particles | threads | ms/step (mean) | ms/step (median) | steps/s | pair interactions/s |')
-    print('|---|---:|---:|---:|---:|---:|')
-    for (_, th, _), d in sorted(cell.items(), key=lambda kv: kv[0][1]):
-        print('| %d + %d | %d | %.3f | %.3f | %.0f | %.3g |' % (
-            d['n_wall'], d['n_fluid'], th, d['ms_per_step'], d.get('ms_per_step_median', 0),
-            d['steps_per_second'], d['pair_interactions_per_second']))
+          'included; four cells side by side (`--cells 4`, no cell-cell terms yet) for the '
+          'aggregate\'s cost.\n')
+    print('| cells | wall + fluid particles | threads | ms/step (mean) | ms/step (median) | steps/s | pair interactions/s |')
+    print('|---:|---|---:|---:|---:|---:|---:|')
+    for _, d in sorted(cell.items(), key=lambda kv: (kv[1].get('cells', 1), kv[0][1])):
+        print('| %d | %d + %d | %d | %.3f | %.3f | %.0f | %.3g |' % (
+            d.get('cells', 1), d['n_wall'], d['n_fluid'], d['threads'], d['ms_per_step'],
+            d.get('ms_per_step_median', 0), d['steps_per_second'],
+            d['pair_interactions_per_second']))
     print()
 
 sim = os.path.join(data, 'simulate_t2.json')

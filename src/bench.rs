@@ -33,13 +33,17 @@ fn time_steps(sys: &mut crate::model::system::System, steps: usize) -> Timing {
     }
 }
 
+/// `cells` copies of the cell (1, 2 or 4, side by side 2.2 radii apart), stepped `warmup` steps
+/// with the flux on, then `steps` timed steps.
 pub fn bench_cell(
     p: &Params,
+    cells: usize,
     warmup: usize,
     steps: usize,
     threads: usize,
 ) -> Result<serde_json::Value, Vec<String>> {
-    let mut built = scene::single_cell(p)?;
+    let centres = scene::layout(cells, 2.2 * p.cell_radius_m).map_err(|e| vec![e])?;
+    let mut built = scene::cells_at(p, &centres)?;
     let sys = &mut built.system;
     for f in &mut sys.flux {
         f.on = true;
@@ -57,6 +61,7 @@ pub fn bench_cell(
     let pairs_per_step = fluid_pairs + 2 * wall_fluid_pairs;
     Ok(json!({
         "scene": "cell",
+        "cells": cells,
         "threads": threads,
         "n_wall": nw,
         "n_fluid": nf,

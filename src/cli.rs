@@ -170,6 +170,9 @@ pub struct BenchArgs {
     /// the placement; 10 for dam-break, as the peers].
     #[arg(long)]
     pub warmup: Option<usize>,
+    /// cell: how many cells (1, 2 or 4, side by side; they do not interact yet).
+    #[arg(long, default_value_t = 1)]
+    pub cells: usize,
     /// dam-break: fluid particles per side of the cube (17: 4,913; 27: 19,683; 46: 97,336).
     #[arg(long, default_value_t = 27, value_parser = clap::value_parser!(u64).range(2..=200))]
     pub n: u64,

@@ -378,9 +378,13 @@ fn main() -> ExitCode {
                 Err(e) => return bad_input(&[format!("cannot start {threads} threads: {e}")]),
             };
             let out = pool.install(|| match args.scene {
-                BenchScene::Cell => {
-                    bench::bench_cell(&p, args.warmup.unwrap_or(2000), args.steps, threads)
-                }
+                BenchScene::Cell => bench::bench_cell(
+                    &p,
+                    args.cells,
+                    args.warmup.unwrap_or(2000),
+                    args.steps,
+                    threads,
+                ),
                 BenchScene::DamBreak => Ok(bench::bench_dam_break(
                     args.n as usize,
                     args.warmup.unwrap_or(10),

@@ -131,6 +131,32 @@ pub fn lj_scale(p: &Params) -> f64 {
 
 /// One cell at the origin: the paper's single-cell scene.
 pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
+    cells_at(p, &[DVec3::ZERO])
+}
+
+/// Cell centres of `n` cells side by side `spacing` apart: one at the origin, two along x, four
+/// on a square in the xy plane. (The benchmark's layout; the aggregate scenes of the drying
+/// studies add the pectin springs and cell-cell repulsion between them.)
+pub fn layout(n: usize, spacing: f64) -> Result<Vec<DVec3>, String> {
+    let h = 0.5 * spacing;
+    match n {
+        1 => Ok(vec![DVec3::ZERO]),
+        2 => Ok(vec![DVec3::new(-h, 0.0, 0.0), DVec3::new(h, 0.0, 0.0)]),
+        4 => Ok(vec![
+            DVec3::new(-h, -h, 0.0),
+            DVec3::new(h, -h, 0.0),
+            DVec3::new(-h, h, 0.0),
+            DVec3::new(h, h, 0.0),
+        ]),
+        _ => Err(format!(
+            "cells: {n} is not a layout this scene knows (1, 2 or 4)"
+        )),
+    }
+}
+
+/// Identical cells centred at `centres`, each with its own wall, fluid and mass transfer; the
+/// neighbour lists keep every pair inside one cell, so the cells do not interact.
+pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
     let errs = p.validate();
     if !errs.is_empty() {
         return Err(errs);
@@ -160,21 +186,30 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
     // Morton order, so the fluid pair loops read neighbours near in memory
     let xf = fluid_shells(p.n_fluid, r_out, p.seed);
     let xf = morton::apply(&xf, &morton::order(&xf, 2.0 * p.smoothing_length_m));
-    let (nw, nf) = (mesh.vertices.len(), xf.len());
+    let (nw1, nf1) = (mesh.vertices.len(), xf.len());
+    let n_cells = centres.len();
+    let (nw, nf) = (nw1 * n_cells, nf1 * n_cells);
+    let per_cell = |n: usize| (0..n_cells as u32).flat_map(move |c| std::iter::repeat_n(c, n));
     let zeros = |n| vec![DVec3::ZERO; n];
     let state = State {
         t: 0.0,
         step: 0,
         wall: WallState {
-            x: mesh.vertices.clone(),
+            x: centres
+                .iter()
+                .flat_map(|c| mesh.vertices.iter().map(move |v| *v + *c))
+                .collect(),
             v: zeros(nw),
             v_pred: zeros(nw),
             a: zeros(nw),
             mass: d.wall_particle_mass_kg,
-            cell: vec![0; nw],
+            cell: per_cell(nw1).collect(),
         },
         fluid: FluidState {
-            x: xf,
+            x: centres
+                .iter()
+                .flat_map(|c| xf.iter().map(move |v| *v + *c))
+                .collect(),
             v: zeros(nf),
             v_pred: zeros(nf),
             a: zeros(nf),
@@ -185,14 +220,19 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
             h: vec![p.smoothing_length_m; nf],
             rho0: vec![d.rho_nominal_kg_m3; nf],
             vol0: vec![d.fluid_particle_mass_kg / d.rho_nominal_kg_m3; nf],
-            cell: vec![0; nf],
+            cell: per_cell(nf1).collect(),
         },
-        cells: vec![CellRange {
-            wall: 0..nw,
-            fluid: 0..nf,
-        }],
+        cells: (0..n_cells)
+            .map(|c| CellRange {
+                wall: c * nw1..(c + 1) * nw1,
+                fluid: c * nf1..(c + 1) * nf1,
+            })
+            .collect(),
     };
-    let topo = WallTopology::from_mesh(&mesh, &state.wall.x);
+    let mut topo = WallTopology::default();
+    for c in 0..n_cells {
+        topo.append(&mesh, (c * nw1) as u32, &state.wall.x);
+    }
     let terms = terms(p, &d, r0, rc);
     check_fields(&terms)?;
     let want_ff = terms.iter().any(|t| t.needs().fluid_fluid) || nf > 0;
@@ -222,15 +262,18 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
         },
         h0: p.smoothing_length_m,
         h_update: p.h_update,
-        flux: vec![CellFlux {
-            on: false,
-            permeability: p.permeability_m_per_pa_s,
-            osmotic: p.osmotic_pa,
-            rho0: d.rho_nominal_kg_m3,
-            transferred: 0.0,
-        }],
-        mean_pressure: vec![0.0],
-        wall_area: vec![0.0],
+        flux: vec![
+            CellFlux {
+                on: false,
+                permeability: p.permeability_m_per_pa_s,
+                osmotic: p.osmotic_pa,
+                rho0: d.rho_nominal_kg_m3,
+                transferred: 0.0,
+            };
+            n_cells
+        ],
+        mean_pressure: vec![0.0; n_cells],
+        wall_area: vec![0.0; n_cells],
         spring_constant: d.spring_constant_n_per_m,
         rest_length_beta: if p.term_contraction && p.wc_model == WcModel::RestLength {
             p.wc_beta

@@ -45,3 +45,69 @@ fn small_cell_inflates_to_turgor_and_ends_done() {
     );
     assert!(out.summary.mce_percent.is_finite());
 }
+
+#[test]
+fn cells_side_by_side_each_evolve_as_the_single_cell_does() {
+    use glam::DVec3;
+    let p = crate::common::small_params(200, 300);
+    let centres = cellsph::scene::layout(4, 2.2 * p.cell_radius_m).unwrap();
+    let mut four = cellsph::scene::cells_at(&p, &centres).unwrap().system;
+    let mut one = crate::common::build(&p).system;
+    for s in [&mut four, &mut one] {
+        for f in &mut s.flux {
+            f.on = true;
+        }
+    }
+    for _ in 0..300 {
+        four.step();
+        one.step();
+    }
+    let st = &four.state;
+    assert_eq!(st.cells.len(), 4);
+    // no neighbour pair crosses a cell
+    for i in 0..st.n_fluid() {
+        let c = st.fluid.cell[i];
+        assert!(
+            four.nb
+                .ff
+                .of(i)
+                .iter()
+                .all(|&j| st.fluid.cell[j as usize] == c)
+        );
+        assert!(
+            four.nb
+                .fw
+                .of(i)
+                .iter()
+                .all(|&k| st.wall.cell[k as usize] == c)
+        );
+    }
+    // each cell is the single cell translated, up to the round-off of the translation
+    let moved = one
+        .state
+        .fluid
+        .x
+        .iter()
+        .map(|x| x.length())
+        .fold(0.0, f64::max);
+    for (c, centre) in centres.iter().enumerate() {
+        let r = &st.cells[c];
+        let dev = |a: &[DVec3], b: &[DVec3]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (*x - *centre - *y).length())
+                .fold(0.0, f64::max)
+        };
+        let dw = dev(&st.wall.x[r.wall.clone()], &one.state.wall.x);
+        let df = dev(&st.fluid.x[r.fluid.clone()], &one.state.fluid.x);
+        assert!(
+            dw.max(df) < 1e-6 * moved,
+            "cell {c}: wall {dw:e}, fluid {df:e}"
+        );
+        let gain = four.flux[c].transferred / one.flux[0].transferred - 1.0;
+        assert!(
+            one.flux[0].transferred != 0.0 && gain.abs() < 1e-6,
+            "cell {c}: flux {gain:e}"
+        );
+    }
+}

@@ -6,6 +6,7 @@
 use crate::model::neighbours::PairList;
 use crate::model::state::State;
 use glam::DVec3;
+use rayon::prelude::*;
 
 #[derive(Clone, Debug, Default)]
 pub struct Neighbourhood {
@@ -60,14 +61,19 @@ impl Neighbourhood {
     }
 
     fn stale(&self, s: &State, h_max: f64, support: f64) -> bool {
+        // a maximum is exact whatever the split, so this reduction may run in parallel
         let max_disp = |now: &[DVec3], then: &[DVec3]| {
-            now.iter()
-                .zip(then)
+            now.par_iter()
+                .zip(then.par_iter())
+                .with_min_len(4096)
                 .map(|(a, b)| (*a - *b).length_squared())
-                .fold(0.0, f64::max)
+                .reduce(|| 0.0, nan_max)
                 .sqrt()
         };
-        let d = max_disp(&s.fluid.x, &self.x_fluid_ref).max(max_disp(&s.wall.x, &self.x_wall_ref));
+        let d = nan_max(
+            max_disp(&s.fluid.x, &self.x_fluid_ref),
+            max_disp(&s.wall.x, &self.x_wall_ref),
+        );
         let growth = support * (h_max - self.h_max_ref).max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)
         let margin = 2.0 * d + growth;
@@ -110,5 +116,14 @@ impl Neighbourhood {
         self.x_wall_ref = s.wall.x.clone();
         self.h_max_ref = h_max;
         self.rebuilds += 1;
+    }
+}
+
+/// The larger of two numbers, NaN if either is (f64::max would drop the NaN).
+fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
     }
 }

@@ -56,8 +56,10 @@ impl Forces {
         }
     }
     pub fn clear(&mut self) {
-        self.wall.fill(DVec3::ZERO);
-        self.fluid.fill(DVec3::ZERO);
+        use rayon::prelude::*;
+        for v in [&mut self.wall, &mut self.fluid] {
+            v.par_chunks_mut(4096).for_each(|c| c.fill(DVec3::ZERO));
+        }
     }
 }
 
