@@ -16,6 +16,19 @@ struct Timing {
     total: f64,
 }
 
+/// The profile of the timed steps, in ms per step per phase (when `--profile`).
+fn profile_json(sys: &crate::model::system::System, steps: usize) -> serde_json::Value {
+    match &sys.profile {
+        Some(p) => serde_json::Value::Object(
+            p.phases
+                .iter()
+                .map(|(k, t)| (k.to_string(), json!(t * 1e3 / steps.max(1) as f64)))
+                .collect(),
+        ),
+        None => serde_json::Value::Null,
+    }
+}
+
 fn time_steps(sys: &mut crate::model::system::System, steps: usize) -> Timing {
     let mut each = Vec::with_capacity(steps);
     let start = Instant::now();
@@ -41,6 +54,7 @@ pub fn bench_cell(
     warmup: usize,
     steps: usize,
     threads: usize,
+    profile: bool,
 ) -> Result<serde_json::Value, Vec<String>> {
     let centres = scene::layout(cells, 2.2 * p.cell_radius_m).map_err(|e| vec![e])?;
     let mut built = scene::cells_at(p, &centres)?;
@@ -54,6 +68,7 @@ pub fn bench_cell(
     let fluid_pairs = sys.fluid_pairs_in_support();
     let wall_fluid_pairs = sys.nb.fw.total();
     let rebuilds_before = sys.nb.rebuilds;
+    sys.profile = profile.then(Default::default);
     let timing = time_steps(sys, steps);
     let (secs, per_step) = (timing.total, timing.mean);
     let (nw, nf) = (sys.state.n_wall(), sys.state.n_fluid());
@@ -75,18 +90,26 @@ pub fn bench_cell(
         "pair_interactions_per_step": pairs_per_step,
         "pair_interactions_per_second": pairs_per_step as f64 / per_step,
         "neighbour_rebuilds": sys.nb.rebuilds - rebuilds_before,
+        "profile_ms_per_step": profile_json(sys, steps),
     }))
 }
 
 /// The peers' dam break (scene/dam_break.rs) at n^3 fluid particles: `warmup` untimed steps,
 /// then `steps` timed ones. The figures are named as the peers' scripts name theirs.
-pub fn bench_dam_break(n: usize, warmup: usize, steps: usize, threads: usize) -> serde_json::Value {
+pub fn bench_dam_break(
+    n: usize,
+    warmup: usize,
+    steps: usize,
+    threads: usize,
+    profile: bool,
+) -> serde_json::Value {
     let case = DamBreak::new(n);
     let mut sys = case.build();
     for _ in 0..warmup {
         sys.step();
     }
     let rebuilds_before = sys.nb.rebuilds;
+    sys.profile = profile.then(Default::default);
     let timing = time_steps(&mut sys, steps);
     let (secs, per_step) = (timing.total, timing.mean);
     let (nw, nf) = (sys.state.n_wall(), sys.state.n_fluid());
@@ -141,5 +164,6 @@ pub fn bench_dam_break(n: usize, warmup: usize, steps: usize, threads: usize) ->
         "support_m": Kernel::SUPPORT * case.dx(),
         "vmax_end": vmax,
         "escaped_particles": escaped,
+        "profile_ms_per_step": profile_json(&sys, steps),
     })
 }

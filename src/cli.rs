@@ -170,6 +170,9 @@ pub struct BenchArgs {
     /// the placement; 10 for dam-break, as the peers].
     #[arg(long)]
     pub warmup: Option<usize>,
+    /// Also time every phase of the timed steps (ms per step per phase, in `profile_ms_per_step`).
+    #[arg(long)]
+    pub profile: bool,
     /// cell: how many cells (1, 2 or 4, side by side; they do not interact yet).
     #[arg(long, default_value_t = 1)]
     pub cells: usize,

@@ -384,12 +384,14 @@ fn main() -> ExitCode {
                     args.warmup.unwrap_or(2000),
                     args.steps,
                     threads,
+                    args.profile,
                 ),
                 BenchScene::DamBreak => Ok(bench::bench_dam_break(
                     args.n as usize,
                     args.warmup.unwrap_or(10),
                     args.steps,
                     threads,
+                    args.profile,
                 )),
             });
             match out {

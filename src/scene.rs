@@ -283,6 +283,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         r0_wall_fluid: r0,
         uniform_inv_h: None,
         wall_fixed: false,
+        profile: None,
     };
     // t = 0: densities of the placement, reference density per the rho0 mode, forces.
     system.nb.update(&system.state, Kernel::SUPPORT);

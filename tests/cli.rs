@@ -175,3 +175,63 @@ fn readme_documents_every_output_column() {
         );
     }
 }
+
+#[test]
+fn bench_dam_break_reports_the_peers_figures_and_refuses_a_bad_size() {
+    let out = harness()
+        .args([
+            "bench",
+            "dam-break",
+            "--n",
+            "6",
+            "--steps",
+            "5",
+            "--warmup",
+            "2",
+        ])
+        .args(["--threads", "1", "--profile", "--summary", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["n_fluid"], 216);
+    assert_eq!(v["steps"], 5);
+    for key in [
+        "ms_per_step",
+        "s_per_step_median",
+        "fluid_particle_steps_per_s",
+        "nbrs_fluid_fluid_excl_self",
+        "nbrs_fluid_boundary",
+    ] {
+        assert!(
+            v[key]
+                .as_f64()
+                .is_some_and(|x| x > 0.0 || key == "nbrs_fluid_boundary"),
+            "{key}: {}",
+            v[key]
+        );
+    }
+    // a 6^3 cube: every interior particle has 26 neighbours within 2 dx, the surface fewer
+    let nff = v["nbrs_fluid_fluid_excl_self"].as_f64().unwrap();
+    assert!(nff > 10.0 && nff < 26.0, "{nff}");
+    assert!(
+        v["profile_ms_per_step"]["sph_pressure_viscosity"]
+            .as_f64()
+            .is_some()
+    );
+    let bad = harness()
+        .args(["bench", "dam-break", "--n", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let bad = harness()
+        .args(["bench", "cell", "--cells", "3", "--steps", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("cells"));
+}

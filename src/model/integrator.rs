@@ -14,6 +14,9 @@ impl System {
     pub fn step(&mut self) {
         let dt = self.dt;
         let half = 0.5 * dt;
+        if let Some(p) = &mut self.profile {
+            p.start();
+        }
         let s = &mut self.state;
         if !self.wall_fixed {
             kick_drift(
@@ -45,7 +48,10 @@ impl System {
                 flux.transferred += s.fluid_mass(c) - before;
             }
         }
+        self.mark("kick, drift, mass transfer");
+        let s = &mut self.state;
         smoothing::update(&mut s.fluid, &s.cells, self.h0, self.h_update);
+        self.mark("smoothing length");
         self.evaluate();
         let s = &mut self.state;
         for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
@@ -59,6 +65,7 @@ impl System {
             .for_each(|(v, a)| *v += half * *a);
         s.t += dt;
         s.step += 1;
+        self.mark("last kick");
     }
 }
 

@@ -15,6 +15,7 @@ pub mod monitors;
 pub mod morton;
 pub mod neighbours;
 pub mod params;
+pub mod profile;
 pub mod rng;
 pub mod smoothing;
 pub mod sph;

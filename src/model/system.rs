@@ -52,6 +52,8 @@ pub struct System {
     pub r0_wall_fluid: f64,
     /// 1/h while every fluid particle has the same h, refreshed in `evaluate`.
     pub uniform_inv_h: Option<f64>,
+    /// Per-phase wall time of the steps, when profiling (`harness bench --profile`).
+    pub profile: Option<crate::model::profile::Profile>,
     /// Wall particles held in place (boundary particles of a benchmark tank): not integrated,
     /// and the forces on them are not computed.
     pub wall_fixed: bool,
@@ -70,10 +72,19 @@ impl System {
         }
     }
 
+    /// Charges the time since the last mark to `phase` when profiling.
+    #[inline]
+    pub fn mark(&mut self, phase: &'static str) {
+        if let Some(p) = &mut self.profile {
+            p.mark(phase);
+        }
+    }
+
     /// Density, pressure, all forces and the accelerations at the current positions (using the
     /// predicted velocities already in `v_pred`).
     pub fn evaluate(&mut self) {
         self.nb.update(&self.state, Kernel::SUPPORT);
+        self.mark("neighbour lists");
         self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
         if self.nb.want_ff || !self.state.fluid.x.is_empty() {
             let mut rho = std::mem::take(&mut self.state.fluid.rho);
@@ -85,15 +96,22 @@ impl System {
                 &mut rho,
             );
             self.state.fluid.rho = rho;
+            self.mark("density");
             sph::pressure_into(&mut self.state.fluid, self.eos);
         }
         let mut forces = std::mem::take(&mut self.forces);
         forces.clear();
+        self.mark("pressure, clear forces");
         {
+            let mut profile = self.profile.take();
             let ctx = self.ctx();
             for term in &self.terms {
                 term.add_forces(&ctx, &mut forces);
+                if let Some(p) = &mut profile {
+                    p.mark(term.name());
+                }
             }
+            self.profile = profile;
         }
         let s = &mut self.state;
         let inv_mw = if self.wall_fixed {
@@ -119,6 +137,7 @@ impl System {
             let tris = &self.topo.triangles[self.topo.cell_triangles[c].clone()];
             self.wall_area[c] = measure::surface_area(&s.wall.x, tris);
         }
+        self.mark("accelerations, cell pressure and area");
     }
 
     /// Current rest length of every bond: l0 (1 - min(0.8, beta (1 - X/X0) xi)) [m].

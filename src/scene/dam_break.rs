@@ -189,6 +189,7 @@ impl DamBreak {
             r0_wall_fluid: dx,
             uniform_inv_h: None,
             wall_fixed: true,
+            profile: None,
         };
         sys.evaluate();
         sys
