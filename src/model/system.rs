@@ -83,8 +83,12 @@ impl System {
     /// Density, pressure, all forces and the accelerations at the current positions (using the
     /// predicted velocities already in `v_pred`).
     pub fn evaluate(&mut self) {
-        self.nb.update(&self.state, Kernel::SUPPORT);
-        self.mark("neighbour lists");
+        let rebuilt = self.nb.update(&self.state, Kernel::SUPPORT);
+        self.mark(if rebuilt {
+            "neighbour rebuilds"
+        } else {
+            "neighbour list check"
+        });
         self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
         if self.nb.want_ff || !self.state.fluid.x.is_empty() {
             let mut rho = std::mem::take(&mut self.state.fluid.rho);
