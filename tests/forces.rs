@@ -320,3 +320,18 @@ fn fused_pressure_viscosity_pass_equals_the_two_terms() {
         assert!(fused.wall.iter().all(|w| *w == DVec3::ZERO));
     }
 }
+
+#[test]
+fn one_pass_density_and_pressure_equal_the_two_passes_exactly() {
+    let mut s = jittered();
+    let rho = cellsph::model::sph::density(&s.state.fluid, &s.nb, s.kernel);
+    let mut two = s.state.fluid.clone();
+    two.rho = rho;
+    cellsph::model::sph::pressure_into(&mut two, s.eos);
+    cellsph::model::sph::density_and_pressure(&mut s.state.fluid, &s.nb, s.kernel, None, s.eos);
+    let one = &s.state.fluid;
+    assert!(one.p.iter().any(|p| *p != 0.0));
+    assert_eq!(one.rho, two.rho);
+    assert_eq!(one.p, two.p);
+    assert_eq!(one.p_rho2, two.p_rho2);
+}

@@ -54,8 +54,10 @@ impl System {
         self.mark("smoothing length");
         self.evaluate();
         let s = &mut self.state;
-        for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
-            *v += half * *a;
+        if !self.wall_fixed {
+            for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
+                *v += half * *a;
+            }
         }
         s.fluid
             .v

@@ -67,6 +67,64 @@ fn density_pass(
         });
 }
 
+/// Density, pressure and P/rho^2 of every particle in one parallel pass (what `evaluate`
+/// uses: one region instead of two, the per-particle values written while hot). Equal to
+/// [`density_with`] followed by [`pressure_into`].
+pub fn density_and_pressure(
+    f: &mut FluidState,
+    nb: &Neighbourhood,
+    kernel: Kernel,
+    uniform: Option<f64>,
+    eos: Eos,
+) {
+    match kernel.kind {
+        KernelKind::CubicSpline => {
+            density_pressure_pass(f, nb, Kernel::new(KernelKind::CubicSpline), uniform, eos)
+        }
+        KernelKind::Wendland => {
+            density_pressure_pass(f, nb, Kernel::new(KernelKind::Wendland), uniform, eos)
+        }
+    }
+}
+
+#[inline(always)]
+fn density_pressure_pass(
+    f: &mut FluidState,
+    nb: &Neighbourhood,
+    kernel: Kernel,
+    uniform: Option<f64>,
+    eos: Eos,
+) {
+    let FluidState {
+        x,
+        m,
+        h,
+        rho,
+        rho0,
+        p,
+        p_rho2,
+        ..
+    } = f;
+    let (x, m, h, rho0) = (&*x, &*m, &*h, &*rho0);
+    p_rho2.resize(rho.len(), 0.0);
+    rho.par_iter_mut()
+        .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()))
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, (out, (p, pr2)))| {
+            let (xi, hi) = (x[i], h[i]);
+            let mut s = m[i] * kernel.w(0.0, hi);
+            for &j in nb.ff.of(i) {
+                let j = j as usize;
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
+                s += m[j] * kernel.w_inv((xi - x[j]).length(), inv_h);
+            }
+            *out = s;
+            *p = eos.pressure(s, rho0[i]);
+            *pr2 = *p / (s * s);
+        });
+}
+
 /// 1/h when every particle has the same h (then no pair needs a division for it).
 pub fn uniform_inv_h(h: &[f64]) -> Option<f64> {
     let first = *h.first()?;

@@ -91,21 +91,18 @@ impl System {
         });
         self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
         if self.nb.want_ff || !self.state.fluid.x.is_empty() {
-            let mut rho = std::mem::take(&mut self.state.fluid.rho);
-            sph::density_with(
-                &self.state.fluid,
+            sph::density_and_pressure(
+                &mut self.state.fluid,
                 &self.nb,
                 self.kernel,
                 self.uniform_inv_h,
-                &mut rho,
+                self.eos,
             );
-            self.state.fluid.rho = rho;
-            self.mark("density");
-            sph::pressure_into(&mut self.state.fluid, self.eos);
+            self.mark("density and pressure");
         }
         let mut forces = std::mem::take(&mut self.forces);
         forces.clear();
-        self.mark("pressure, clear forces");
+        self.mark("clear forces");
         {
             let mut profile = self.profile.take();
             let ctx = self.ctx();
