@@ -154,3 +154,35 @@ if os.path.exists(sim):
         print()
     except (ValueError, KeyError, TypeError):
         pass
+
+
+# the issue's targets (issue 5), each against the figure above
+print('## Against the targets\n')
+print('| target | figure | met |')
+print('|---|---|---|')
+
+
+def row(what, value, ok):
+    print('| %s | %s | %s |' % (what, value, '-' if ok is None else ('yes' if ok else '**no**')))
+
+
+for key, label in (('splash-akinci', 'SPlisHSPlasH WCSPH (Akinci)'), ('splash-volmap', 'SPlisHSPlasH WCSPH (volume maps)')):
+    mine, cs = per_rep(key, 2), per_rep('cellsph', 2)
+    r = med([ms(mine[k]) / ms(cs[k]) for k in mine if k in cs])
+    row('2 threads: at least 2x faster than %s' % label, fmt(r, '.2f') + 'x', None if r is None else r >= 2.0)
+mine, cs = per_rep('pysph', 2), per_rep('cellsph', 2)
+r = med([ms(mine[k]) / ms(cs[k]) for k in mine if k in cs])
+row('2 threads: about 4x faster than PySPH', fmt(r, '.2f') + 'x', None if r is None else r >= 4.0)
+one, two = per_rep('cellsph', 1), per_rep('cellsph', 2)
+r = med([ms(one[k]) / ms(two[k]) for k in one if k in two])
+row('1 -> 2 threads at least 1.8x', fmt(r, '.2f') + 'x', None if r is None else r >= 1.8)
+if scale:
+    worst = max(max(v) / min(v) for v in spread.values())
+    row('ns per particle-step at 5k, 20k, 100k within 25 %', 'largest / smallest %.2f' % worst, worst <= 1.25)
+if os.path.exists(sim):
+    try:
+        w = json.load(open(sim))['wall_seconds']
+        row('default harness simulate under 30 s', '%.1f s' % w, w < 30.0)
+    except (ValueError, KeyError, TypeError):
+        pass
+print()
