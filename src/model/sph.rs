@@ -10,6 +10,7 @@ use crate::model::kernel::Kernel;
 use crate::model::params::KernelKind;
 use crate::model::state::FluidState;
 use crate::model::verlet::Neighbourhood;
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// Summation density of every fluid particle.
@@ -54,17 +55,29 @@ fn density_pass(
     rho.par_iter_mut()
         .enumerate()
         .with_min_len(64)
-        .for_each(|(i, out)| {
-            let (xi, hi) = (x[i], h[i]);
-            let mut s = m[i] * kernel.w(0.0, hi);
-            for &j in nb.ff.of(i) {
-                let j = j as usize;
-                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
-                // zero beyond the support: no branch needed
-                s += m[j] * kernel.w_inv((xi - x[j]).length(), inv_h);
-            }
-            *out = s;
-        });
+        .for_each(|(i, out)| *out = density_of(i, x, m, h, nb, kernel, uniform));
+}
+
+/// rho_i = sum_j m_j W(r_ij, h_ij) over i's neighbours and i itself, in list order.
+#[inline(always)]
+fn density_of(
+    i: usize,
+    x: &[DVec3],
+    m: &[f64],
+    h: &[f64],
+    nb: &Neighbourhood,
+    kernel: Kernel,
+    uniform: Option<f64>,
+) -> f64 {
+    let (xi, hi) = (x[i], h[i]);
+    let mut s = m[i] * kernel.w(0.0, hi);
+    for &j in nb.ff.of(i) {
+        let j = j as usize;
+        let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
+        // zero beyond the support: no branch needed
+        s += m[j] * kernel.w_inv((xi - x[j]).length(), inv_h);
+    }
+    s
 }
 
 /// Density, pressure and P/rho^2 of every particle in one parallel pass (what `evaluate`
@@ -112,13 +125,7 @@ fn density_pressure_pass(
         .enumerate()
         .with_min_len(64)
         .for_each(|(i, (out, (p, pr2)))| {
-            let (xi, hi) = (x[i], h[i]);
-            let mut s = m[i] * kernel.w(0.0, hi);
-            for &j in nb.ff.of(i) {
-                let j = j as usize;
-                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
-                s += m[j] * kernel.w_inv((xi - x[j]).length(), inv_h);
-            }
+            let s = density_of(i, x, m, h, nb, kernel, uniform);
             *out = s;
             *p = eos.pressure(s, rho0[i]);
             *pr2 = *p / (s * s);
