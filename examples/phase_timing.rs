@@ -67,7 +67,9 @@ fn body() {
         }
         std::hint::black_box(acc);
     });
-    time("dihedral angles only", n, || {
+    // the atan2 call inside the geometry loop (one loop) against geometry, then atan2 (two):
+    // wall_bending.rs uses the second, 3x faster here
+    time("dihedral angles, one loop", n, || {
         let x = &s.state.wall.x;
         let mut acc = 0.0;
         for d in &s.topo.dihedrals {
@@ -76,71 +78,15 @@ fn body() {
         }
         std::hint::black_box(acc);
     });
-    let (ys, xs): (Vec<f64>, Vec<f64>) = s
-        .topo
-        .dihedrals
-        .iter()
-        .map(|d| {
-            let x = &s.state.wall.x;
-            let p = d.map(|i| x[i as usize]);
-            let (f, g, h) = (p[0] - p[1], p[1] - p[2], p[3] - p[2]);
-            let (a, b) = (f.cross(g), h.cross(g));
-            (b.cross(a).dot(g) / g.length(), a.dot(b))
-        })
-        .unzip();
-    println!(
-        "sample y/x: {:e} {:e}  {:e} {:e}",
-        ys[0], xs[0], ys[1], xs[1]
-    );
-    time("atan2 of the mesh's (y, x)", n, || {
-        let acc: f64 = ys.iter().zip(&xs).map(|(y, x)| y.atan2(*x)).sum();
-        std::hint::black_box(acc);
-    });
-    time("atan2 of scaled (y, x)", n, || {
-        let acc: f64 = ys
-            .iter()
-            .zip(&xs)
-            .map(|(y, x)| (y * 1e20).atan2(*x * 1e20))
-            .sum();
-        std::hint::black_box(acc);
-    });
-    time("dihedral angle arguments", n, || {
-        let x = &s.state.wall.x;
-        let mut acc = 0.0;
-        for d in &s.topo.dihedrals {
-            let p = d.map(|i| x[i as usize]);
-            let (f, g, h) = (p[0] - p[1], p[1] - p[2], p[3] - p[2]);
-            let (a, b) = (f.cross(g), h.cross(g));
-            acc += b.cross(a).dot(g) / g.length() + a.dot(b);
-        }
-        std::hint::black_box(acc);
-    });
-    let mut yx = vec![(0.0, 0.0); s.topo.dihedrals.len()];
-    time("angle args, then atan2 pass", n, || {
+    let mut yx = vec![[0.0; 2]; s.topo.dihedrals.len()];
+    time("dihedral angles, two loops", n, || {
         let x = &s.state.wall.x;
         for (o, d) in yx.iter_mut().zip(&s.topo.dihedrals) {
             let p = d.map(|i| x[i as usize]);
-            let (f, g, h) = (p[0] - p[1], p[1] - p[2], p[3] - p[2]);
-            let (a, b) = (f.cross(g), h.cross(g));
-            *o = (b.cross(a).dot(g) / g.length(), a.dot(b));
+            *o = cellsph::model::forces::wall_bending::dihedral_parts(p[0], p[1], p[2], p[3]).0;
         }
-        let acc: f64 = yx.iter().map(|(y, x)| y.atan2(*x)).sum();
+        let acc: f64 = yx.iter().map(|[y, x]| y.atan2(*x)).sum();
         std::hint::black_box(acc);
-    });
-    time("dihedral loads only", n, || {
-        let x = &s.state.wall.x;
-        let mut acc = glam::DVec3::ZERO;
-        for d in &s.topo.dihedrals {
-            let p = d.map(|i| x[i as usize]);
-            acc += p[0] + p[1] + p[2] + p[3];
-        }
-        std::hint::black_box(acc);
-    });
-    time("empty parallel region", 1000, || {
-        use rayon::prelude::*;
-        let mut v = [0u64; 64];
-        v.par_iter_mut().with_min_len(8).for_each(|x| *x += 1);
-        std::hint::black_box(v);
     });
     time("neighbour check", n, || {
         s.nb.update(&s.state, 2.0);
@@ -150,17 +96,6 @@ fn body() {
         nb.force_rebuild(&s.state, 2.0);
     });
     time("evaluate", n, || s.evaluate());
-    time("pressure_into", n, || {
-        cellsph::model::sph::pressure_into(&mut s.state.fluid, s.eos)
-    });
-    time("all terms in a row", n, || {
-        let mut f = Forces::zeros(s.state.n_wall(), s.state.n_fluid());
-        let ctx = s.ctx();
-        for term in &s.terms {
-            term.add_forces(&ctx, &mut f);
-        }
-        std::hint::black_box(f);
-    });
     time("wall area", n, || {
         std::hint::black_box(cellsph::model::measure::surface_area(
             &s.state.wall.x,

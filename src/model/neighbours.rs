@@ -193,12 +193,8 @@ impl PairList {
         o
     }
 
-    /// The transposed lists: for each of `n_points` points, the queries that list it.
-    pub fn transpose(&self, n_points: usize) -> PairList {
-        self.transpose_with_entries(n_points).0
-    }
-
-    /// The transposed lists and, for each of their entries, the position in `self.idx` of the
+    /// The transposed lists (for each of `n_points` points, the queries that list it) and, for
+    /// each of their entries, the position in `self.idx` of the
     /// same pair (so a per-pair value computed along these lists can be summed along the
     /// transposed ones without computing it again).
     pub fn transpose_with_entries(&self, n_points: usize) -> (PairList, Vec<u32>) {

@@ -21,17 +21,7 @@ pub fn density(f: &FluidState, nb: &Neighbourhood, kernel: Kernel) -> Vec<f64> {
 }
 
 pub fn density_into(f: &FluidState, nb: &Neighbourhood, kernel: Kernel, rho: &mut [f64]) {
-    density_with(f, nb, kernel, uniform_inv_h(&f.h), rho);
-}
-
-/// As [`density_into`], with 1/h given when every particle shares one h.
-pub fn density_with(
-    f: &FluidState,
-    nb: &Neighbourhood,
-    kernel: Kernel,
-    uniform: Option<f64>,
-    rho: &mut [f64],
-) {
+    let uniform = uniform_inv_h(&f.h);
     // the kernel known at compile time, so its `match` folds out of the pair loop
     match kernel.kind {
         KernelKind::CubicSpline => {
@@ -82,7 +72,7 @@ fn density_of(
 
 /// Density, pressure and P/rho^2 of every particle in one parallel pass (what `evaluate`
 /// uses: one region instead of two, the per-particle values written while hot). Equal to
-/// [`density_with`] followed by [`pressure_into`].
+/// [`density_into`] followed by [`pressure_into`].
 pub fn density_and_pressure(
     f: &mut FluidState,
     nb: &Neighbourhood,

@@ -46,7 +46,7 @@ impl Neighbourhood {
 
     /// Rebuilds the lists if needed; returns whether it did.
     pub fn update(&mut self, s: &State, support: f64) -> bool {
-        let h_max = s.fluid.h.iter().copied().fold(0.0, f64::max);
+        let h_max = h_max(s);
         if !self.x_fluid_ref.is_empty() && !self.stale(s, h_max, support) {
             return false;
         }
@@ -56,8 +56,7 @@ impl Neighbourhood {
 
     /// Rebuilds the lists now (benchmarks time the build with this).
     pub fn force_rebuild(&mut self, s: &State, support: f64) {
-        let h_max = s.fluid.h.iter().copied().fold(0.0, f64::max);
-        self.build(s, h_max, support);
+        self.build(s, h_max(s), support);
     }
 
     fn stale(&self, s: &State, h_max: f64, support: f64) -> bool {
@@ -126,4 +125,9 @@ fn nan_max(a: f64, b: f64) -> f64 {
     } else {
         a.max(b)
     }
+}
+
+/// The largest fluid smoothing length [m].
+fn h_max(s: &State) -> f64 {
+    s.fluid.h.iter().copied().fold(0.0, f64::max)
 }
