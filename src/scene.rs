@@ -4,6 +4,7 @@
 
 pub mod dam_break;
 
+use crate::model::damping_split::PairwiseExactDamping;
 use crate::model::derived::Derived;
 use crate::model::forces::lj_attraction::LjAttraction;
 use crate::model::forces::lj_form::LjForm;
@@ -23,7 +24,7 @@ use crate::model::kernel::Kernel;
 use crate::model::limits::{LimitInputs, Limits};
 use crate::model::monitors::Thresholds;
 use crate::model::morton;
-use crate::model::params::{Params, WcModel};
+use crate::model::params::{DampingIntegration, Params, WcModel};
 use crate::model::sph;
 use crate::model::state::{CellRange, FluidState, State, WallState};
 use crate::model::system::{CellFlux, System};
@@ -94,7 +95,7 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
     t.push(Box::new(WallSpring {
         k_s: d.spring_constant_n_per_m,
     }));
-    if p.term_damping && p.damping_n_s_per_m > 0.0 {
+    if damping_on(p) && p.damping_integration == DampingIntegration::Explicit {
         t.push(Box::new(WallDamping {
             gamma: p.damping_n_s_per_m,
             model: p.damping_model,
@@ -118,6 +119,20 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
         }));
     }
     t
+}
+
+fn damping_on(p: &Params) -> bool {
+    p.term_damping && p.damping_n_s_per_m > 0.0
+}
+
+/// The wall damping integrated outside the force terms, when the parameters ask for it.
+pub fn damping_split(p: &Params) -> Option<PairwiseExactDamping> {
+    (damping_on(p) && p.damping_integration == DampingIntegration::PairwiseExact).then_some(
+        PairwiseExactDamping {
+            gamma: p.damping_n_s_per_m,
+            model: p.damping_model,
+        },
+    )
 }
 
 /// The factor on the wall-fluid LJ strengths (1 unless `lj-resolution-scaling`).
@@ -284,6 +299,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         uniform_inv_h: None,
         wall_fixed: false,
         profile: None,
+        damping_split: damping_split(p),
     };
     // t = 0: densities of the placement, reference density per the rho0 mode, forces.
     system.nb.update(&system.state, Kernel::SUPPORT);
@@ -298,6 +314,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         spring_constant: d.spring_constant_n_per_m,
         wall_particle_mass: d.wall_particle_mass_kg,
         damping: p.damping_n_s_per_m,
+        damping_exact: damping_split(p).is_some(),
         lambda_max: lambda,
         fluid_mass: p.fluid_mass_kg,
         compression_modulus: p.compression_modulus_pa,

@@ -121,10 +121,12 @@ fn simulate_prints_one_json_summary_and_records_the_run() {
 
 #[test]
 fn a_step_above_the_damping_limit_ends_unstable_with_a_reason_and_no_nan() {
-    // dt = 40 ns is 3x the damping limit of this coarse mesh (13 ns) and above the acoustic one
+    // dt = 40 ns is 3x the damping limit of this coarse mesh (13 ns) and above the acoustic one;
+    // the damping limit exists only for the explicit damping
     let dir = tempfile::tempdir().unwrap();
     let out = simulate(&dir)
         .args(["--summary", "json", "--dt", "4e-8"])
+        .args(["--damping-integration", "explicit"])
         .args(SMALL)
         .output()
         .unwrap();

@@ -22,8 +22,11 @@ use glam::DVec3;
 /// A small cell whose wall and fluid are jittered so every term is loaded, with fluid pushed
 /// into the LJ range of the wall.
 fn jittered() -> System {
-    let p = small_params(200, 300);
-    let mut s = build(&p).system;
+    jittered_from(&small_params(200, 300))
+}
+
+fn jittered_from(p: &cellsph::model::params::Params) -> System {
+    let mut s = build(p).system;
     let mut rng = SplitMix64::new(11);
     let r0 = s.r0_wall_fluid;
     for x in &mut s.state.wall.x {
@@ -241,7 +244,10 @@ fn both_contraction_readings_are_minus_the_gradient_of_their_energy() {
 
 #[test]
 fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
-    let mut s = jittered();
+    // explicit damping, so the damping is among the force terms (the exact one has its own test)
+    let mut p = small_params(200, 300);
+    p.damping_integration = cellsph::model::params::DampingIntegration::Explicit;
+    let mut s = jittered_from(&p);
     let mut rng = SplitMix64::new(5);
     for v in s
         .state

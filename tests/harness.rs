@@ -178,10 +178,16 @@ fn a_grid_runs_records_and_a_second_run_simulates_nothing() {
 #[test]
 fn an_unstable_run_does_not_stop_the_grid_and_leaves_finite_records() {
     let dir = tempfile::tempdir().unwrap();
-    // 40 ns is twice the damping limit of a 200-particle wall: that run blows up
+    // 40 ns is twice the explicit damping limit of a 200-particle wall: that run blows up
     let m = write_manifest(
         dir.path(),
-        &format!("{TINY}[grid.product]\ndt = [\"40 ns\", \"1 ns\"]\n"),
+        &format!(
+            "{}[grid.product]\ndt = [\"40 ns\", \"1 ns\"]\n",
+            TINY.replace(
+                "[recording]",
+                "damping-integration = \"explicit\"\n[recording]"
+            )
+        ),
     );
     let out = dir.path().join("runs");
     let res = run(&m, &out, &[]);

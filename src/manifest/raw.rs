@@ -11,7 +11,7 @@
 //! [base.params]                       # any key of `harness params`, SI units or "6.8 um"
 //! n-wall = 300
 //! [recording]
-//! every = 100                         # steps between series samples
+//! every = 25                          # steps between series samples
 //! frames = ["start", 5e-6, "end"]     # particle frames at these simulated times [s]
 //! fields = ["velocity", "pressure"]   # extra particle fields in frames
 //! [grid.product]                      # Cartesian product axes

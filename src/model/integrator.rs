@@ -4,6 +4,9 @@
 //!   mass transfer, smoothing-length update, neighbour-list check
 //!   forces at x^{n+1} with v* = v^{n+1/2} + dt/2 a^n in the velocity-dependent terms
 //!   v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}
+//!
+//! With `damping-integration = pairwise_exact` the wall damping is not in a^n: the wall's
+//! v^{n+1/2} is damped exactly over dt (damping_split.rs) after its kick and before its drift.
 
 use crate::model::mass_transfer;
 use crate::model::smoothing;
@@ -18,7 +21,22 @@ impl System {
             p.start();
         }
         let s = &mut self.state;
-        if !self.wall_fixed {
+        if let (false, Some(damping)) = (self.wall_fixed, &self.damping_split) {
+            for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
+                *v += half * *a;
+            }
+            damping.apply(&self.topo.bonds, &s.wall.x, &mut s.wall.v, s.wall.mass, dt);
+            for ((x, v), (vp, a)) in s
+                .wall
+                .x
+                .iter_mut()
+                .zip(&s.wall.v)
+                .zip(s.wall.v_pred.iter_mut().zip(&s.wall.a))
+            {
+                *x += dt * *v;
+                *vp = *v + half * *a;
+            }
+        } else if !self.wall_fixed {
             kick_drift(
                 &mut s.wall.x,
                 &mut s.wall.v,

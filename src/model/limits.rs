@@ -13,7 +13,8 @@ pub struct Limits {
     pub viscous_s: f64,
     /// 2 / omega_max, omega_max^2 = k_s lambda_max / m_w [s].
     pub spring_s: f64,
-    /// m_w / (lambda_max gamma) [s].
+    /// m_w / (lambda_max gamma) [s]; not a limit (not considered for `binding`) when the damping
+    /// is integrated exactly (`damping-integration = pairwise_exact`).
     pub damping_s: f64,
     /// Gain bound of the explicit flux update, 2 M / (K rho L_p A) [s] (physics.md 0.5 item 6).
     pub mass_flux_s: f64,
@@ -41,6 +42,8 @@ pub struct LimitInputs {
     pub spring_constant: f64,
     pub wall_particle_mass: f64,
     pub damping: f64,
+    /// The damping is integrated exactly, so its explicit limit does not bind.
+    pub damping_exact: bool,
     pub lambda_max: f64,
     pub fluid_mass: f64,
     pub compression_modulus: f64,
@@ -71,7 +74,14 @@ impl Limits {
             ("acoustic", acoustic),
             ("viscous", viscous),
             ("spring", spring),
-            ("damping", damping),
+            (
+                "damping",
+                if i.damping_exact {
+                    f64::INFINITY
+                } else {
+                    damping
+                },
+            ),
             ("mass_flux", mass_flux),
             ("flux_relaxation", flux_relax),
         ];
@@ -121,7 +131,7 @@ mod tests {
 
     #[test]
     fn apple_limits_match_physics_2_14() {
-        let l = Limits::new(&LimitInputs {
+        let mut inputs = LimitInputs {
             h_min: 6.8e-6,
             sound_speed: 141.4,
             rho: 1000.0,
@@ -129,6 +139,7 @@ mod tests {
             spring_constant: 249.4,
             wall_particle_mass: 8.549e-14,
             damping: 5e-6,
+            damping_exact: false,
             lambda_max: 10.0,
             fluid_mass: 1.767e-9,
             compression_modulus: 20e6,
@@ -136,7 +147,8 @@ mod tests {
             wall_area: 7.069e-8,
             tau_flux: 3.1e-6,
             dt: 1e-9,
-        });
+        };
+        let l = Limits::new(&inputs);
         assert!((l.acoustic_s / 1.2e-8 - 1.0).abs() < 0.02);
         assert!((l.viscous_s / 5.8e-8 - 1.0).abs() < 0.01);
         assert!((l.damping_s / 1.71e-9 - 1.0).abs() < 0.01);
@@ -144,5 +156,10 @@ mod tests {
         assert!(l.dt_ratio > 0.5 && l.dt_ratio < 0.7);
         // 2 M / (K rho L_p A) = 2 * 1.767e-9 / (20e6 * 1000 * 2.5e-6 * 7.069e-8) = 1.0e-6 s
         assert!((l.mass_flux_s / 1.0e-6 - 1.0).abs() < 0.01);
+        // integrated exactly, the damping is reported but the spring limit binds
+        inputs.damping_exact = true;
+        let l = Limits::new(&inputs);
+        assert!((l.damping_s / 1.71e-9 - 1.0).abs() < 0.01);
+        assert_eq!(l.binding, "spring");
     }
 }

@@ -2,6 +2,7 @@
 //! per force term, mass transfer, integrator, protocols, measurements, stability limits and
 //! monitors.
 
+pub mod damping_split;
 pub mod derived;
 pub mod forces;
 pub mod geometry;

@@ -150,6 +150,16 @@ choice_enum!(
 );
 
 choice_enum!(
+    /// How the wall damping is integrated (physics.md 2.14, 0.5 item 3).
+    DampingIntegration {
+        /// As a force in the explicit kick: stable only for dt < m_w / (lambda_max gamma).
+        Explicit = "explicit",
+        /// Exactly, bond by bond, in a symmetric sweep between the kick and the drift (damping_split.rs): no damping limit on dt.
+        PairwiseExact = "pairwise_exact",
+    }
+);
+
+choice_enum!(
     /// Reading of the wall contraction term (physics.md 2.9).
     WcModel {
         /// WC-1: rest lengths shrink by beta_wc (1 - X/X0) (capped at 0.8).
@@ -287,6 +297,8 @@ params! {
     spring_model: SpringModel = SpringModel::Triangular, "spring-model", "-";
     /// Damping form: full relative velocity (default) or along_bond (physics.md 2.7).
     damping_model: DampingModel = DampingModel::Full, "damping-model", "-";
+    /// Damping integration: explicit (a force in the kick) or pairwise_exact (exact per bond, no damping limit on dt) (physics.md 2.14).
+    damping_integration: DampingIntegration = DampingIntegration::PairwiseExact, "damping-integration", "-";
     /// Wall contraction reading: rest_length (WC-1, default) or normal_pressure (WC-3) (physics.md 2.9).
     wc_model: WcModel = WcModel::RestLength, "wc-model", "-";
     /// Contraction strain per unit of moisture lost, beta_wc in eps = beta (1 - X/X0) (physics.md 0.6 item 2).
@@ -323,8 +335,10 @@ params! {
     term_contraction: bool = true, "term-contraction", "-";
 
     // ---- time integration and protocol -----------------------------------------------------
-    /// Time step of the kick-drift-kick leapfrog (physics.md 2.14, 0.5 item 3).
-    dt_s: f64 = 1e-9, "dt", "s";
+    /// Time step of the kick-drift-kick leapfrog (physics.md 2.14, 0.5 item 3). 4 ns is 0.33 of the
+    /// acoustic and spring limits of the apple cell; it needs the exact damping (the explicit
+    /// damping limit is 1.8 ns, where physics.md's 1 ns default came from).
+    dt_s: f64 = 4e-9, "dt", "s";
     /// Flux-off relaxation before inflation, after which rho_0 is calibrated (physics.md 0.5 item 2).
     relax_time_s: f64 = 5e-6, "relax-time", "s";
     /// Longest inflation before the run stops without reaching steady state (physics.md 2.15).
@@ -338,7 +352,7 @@ params! {
     /// Largest |P - pi| / pi of the window-mean pressure at steady state (physics.md 2.15 item 3).
     steady_pressure_tol: f64 = 5e-3, "steady-pressure-tol", "-";
     /// Steps between samples of the time series (and of the steady-state test).
-    sample_every: usize = 100, "sample-every", "steps";
+    sample_every: usize = 25, "sample-every", "steps";
     /// Fraction of fluid particles, outermost first, whose mean radius is the fluid boundary R_f (physics.md 0.5 item 5).
     boundary_fraction: f64 = 0.1, "boundary-fraction", "-";
     /// Silhouette raster resolution in pixels per projected radius (physics.md 3.1: pixel <= R/200).
@@ -348,7 +362,7 @@ params! {
 
     // ---- stability monitors (physics.md 2.14; issue: end a run as unstable) ------------------
     /// Steps between monitor checks.
-    monitor_every: usize = 100, "monitor-every", "steps";
+    monitor_every: usize = 25, "monitor-every", "steps";
     /// Unstable when kinetic energy exceeds this fraction of (1/2) M c_s^2.
     ke_blowup_fraction: f64 = 1e-2, "ke-blowup", "-";
     /// Unstable when a wall-fluid pair comes closer than this fraction of r_0.

@@ -57,6 +57,9 @@ pub struct System {
     /// Wall particles held in place (boundary particles of a benchmark tank): not integrated,
     /// and the forces on them are not computed.
     pub wall_fixed: bool,
+    /// The wall damping when it is integrated bond by bond between the kick and the drift
+    /// (`damping-integration = pairwise_exact`); then it is not among `terms`.
+    pub damping_split: Option<crate::model::damping_split::PairwiseExactDamping>,
 }
 
 impl System {

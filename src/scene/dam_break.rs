@@ -189,6 +189,7 @@ impl DamBreak {
             r0_wall_fluid: dx,
             uniform_inv_h: None,
             wall_fixed: true,
+            damping_split: None,
             profile: None,
         };
         sys.evaluate();
