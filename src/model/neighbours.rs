@@ -5,6 +5,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Particles sorted into cubic cells of side `cell`.
 #[derive(Clone, Debug)]
@@ -182,6 +183,39 @@ impl PairList {
             idx.extend_from_slice(&part);
         }
         PairList { offsets, idx }
+    }
+
+    /// Lists built block by block: queries of `blocks[b].0` are searched against the points of
+    /// `blocks[b].1` only (one cell's particles against the same cell's), so no pair across
+    /// blocks is ever looked at. The query blocks must tile `0..queries.len()` in order; `keep`
+    /// sees global indices.
+    pub fn build_blocks(
+        queries: &[DVec3],
+        points: &[DVec3],
+        blocks: &[(Range<usize>, Range<usize>)],
+        radius: f64,
+        keep: impl Fn(usize, usize) -> bool + Sync,
+    ) -> PairList {
+        let mut out = PairList {
+            offsets: vec![0],
+            idx: Vec::new(),
+        };
+        for (q, p) in blocks {
+            assert_eq!(q.start, out.offsets.len() - 1, "query blocks tile in order");
+            let part = PairList::build(&queries[q.clone()], &points[p.clone()], radius, |i, j| {
+                keep(q.start + i, p.start + j)
+            });
+            let base = out.idx.len() as u32;
+            out.offsets
+                .extend(part.offsets[1..].iter().map(|o| base + o));
+            out.idx.extend(part.idx.iter().map(|j| j + p.start as u32));
+        }
+        assert_eq!(
+            out.offsets.len(),
+            queries.len() + 1,
+            "query blocks cover all"
+        );
+        out
     }
 
     /// For each entry, the row (query) that holds it.

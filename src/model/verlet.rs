@@ -1,12 +1,15 @@
 //! Verlet neighbour lists of a scene with a skin: fluid-fluid pairs within 2 h_max + skin and
-//! wall-fluid pairs within the LJ range + skin, both within one cell only (the seed's SPH and
-//! wall-fluid sums never cross cells). Rebuilt when some particle has moved half the skin since
-//! the last build, or the smoothing length grew into the skin.
+//! wall-fluid pairs within the LJ range + skin, both searched cell by cell (the seed's SPH and
+//! wall-fluid sums never cross cells, so one cell's fluid never looks at another's); when a scene
+//! asks for them, non-bonded wall-wall pairs of one cell (self-contact of a folding wall) and
+//! wall-wall pairs of different cells (cell-cell repulsion). Rebuilt when some particle has moved
+//! half the skin since the last build, or the smoothing length grew into the skin.
 
 use crate::model::neighbours::PairList;
-use crate::model::state::State;
+use crate::model::state::{CellRange, State};
 use glam::DVec3;
 use rayon::prelude::*;
+use std::ops::Range;
 
 #[derive(Clone, Debug, Default)]
 pub struct Neighbourhood {
@@ -20,9 +23,18 @@ pub struct Neighbourhood {
     pub wf_entry: Vec<u32>,
     /// For each entry of `fw`, the fluid particle whose row holds it.
     pub fw_owner: Vec<u32>,
+    /// Wall k -> wall j of the same cell, not bonded (empty unless `ww_range > 0`).
+    pub ww: PairList,
+    /// Wall k -> wall j of another cell (empty unless `wx_range > 0`).
+    pub wx: PairList,
     /// Which lists this scene needs.
     pub want_ff: bool,
     pub want_wf: bool,
+    /// Ranges of the wall-wall lists without skin [m]; 0 = not searched.
+    pub ww_range: f64,
+    pub wx_range: f64,
+    /// Bonded neighbours of each wall particle, left out of `ww` (sorted rows).
+    pub ww_exclude: PairList,
     /// Interaction ranges the lists were built for (without skin) [m].
     pub ff_range: f64,
     pub wf_range: f64,
@@ -80,17 +92,57 @@ impl Neighbourhood {
     }
 
     fn build(&mut self, s: &State, h_max: f64, support: f64) {
-        let (fc, wc) = (&s.fluid.cell, &s.wall.cell);
+        let wc = &s.wall.cell;
+        let blocks = |q: fn(&CellRange) -> Range<usize>, p: fn(&CellRange) -> Range<usize>| {
+            s.cells.iter().map(|c| (q(c), p(c))).collect::<Vec<_>>()
+        };
+        let fluid = |c: &CellRange| c.fluid.clone();
+        let wall = |c: &CellRange| c.wall.clone();
         self.ff_range = support * h_max;
         if self.want_ff {
-            self.ff = PairList::build(&s.fluid.x, &s.fluid.x, self.ff_range + self.skin, |i, j| {
-                i != j && fc[i] == fc[j]
-            });
+            self.ff = PairList::build_blocks(
+                &s.fluid.x,
+                &s.fluid.x,
+                &blocks(fluid, fluid),
+                self.ff_range + self.skin,
+                |i, j| i != j,
+            );
         }
+        let n_w = s.n_wall();
+        let empty = |n: usize| PairList {
+            offsets: vec![0; n + 1],
+            idx: vec![],
+        };
+        self.ww = if self.ww_range > 0.0 {
+            let excl = &self.ww_exclude;
+            PairList::build_blocks(
+                &s.wall.x,
+                &s.wall.x,
+                &blocks(wall, wall),
+                self.ww_range + self.skin,
+                |k, j| {
+                    k != j
+                        && (excl.idx.is_empty() || excl.of(k).binary_search(&(j as u32)).is_err())
+                },
+            )
+        } else {
+            empty(n_w)
+        };
+        self.wx = if self.wx_range > 0.0 {
+            PairList::build(&s.wall.x, &s.wall.x, self.wx_range + self.skin, |k, j| {
+                wc[k] != wc[j]
+            })
+        } else {
+            empty(n_w)
+        };
         if self.want_wf {
-            self.fw = PairList::build(&s.fluid.x, &s.wall.x, self.wf_range + self.skin, |i, k| {
-                fc[i] == wc[k]
-            });
+            self.fw = PairList::build_blocks(
+                &s.fluid.x,
+                &s.wall.x,
+                &blocks(fluid, wall),
+                self.wf_range + self.skin,
+                |_, _| true,
+            );
             (self.wf, self.wf_entry) = self.fw.transpose_with_entries(s.n_wall());
             self.fw_owner = self.fw.owners();
         } else {

@@ -27,6 +27,7 @@ impl ForceTerm for LjAttraction {
         Needs {
             fluid_fluid: false,
             wall_fluid: true,
+            ..Needs::default()
         }
     }
     fn wall_fluid_range(&self) -> f64 {

@@ -125,3 +125,49 @@ pub(crate) fn wall_fluid_energy(ctx: &Ctx, r_hi: f64, e: impl Fn(f64) -> f64) ->
     }
     sum
 }
+
+/// Adds f(r) x_kj to wall particle k for every pair (k, j) of a full wall-wall list with
+/// r < r_cut. Each row holds both directions of a pair, so every particle gathers its own
+/// force in a fixed order, and the two sides are exact negatives (r^2 is the same bits).
+pub(crate) fn add_wall_wall(
+    ctx: &Ctx,
+    out: &mut Forces,
+    list: &crate::model::neighbours::PairList,
+    form: &LjForm,
+    r_cut: f64,
+) {
+    let x = &ctx.state.wall.x;
+    let cut2 = r_cut * r_cut;
+    gather(&mut out.wall, |k| {
+        let mut acc = DVec3::ZERO;
+        for &j in list.of(k) {
+            let d = x[k] - x[j as usize];
+            let r2 = d.length_squared();
+            if r2 < cut2 && r2 > 0.0 {
+                acc += form.scalar(r2) * d;
+            }
+        }
+        acc
+    });
+}
+
+/// Sum over the pairs of a full wall-wall list (each pair once) of E(r) - E(r_cut), r < r_cut.
+pub(crate) fn wall_wall_energy(
+    ctx: &Ctx,
+    list: &crate::model::neighbours::PairList,
+    form: &LjForm,
+    r_cut: f64,
+) -> f64 {
+    let x = &ctx.state.wall.x;
+    let cut = form.energy(r_cut);
+    let mut sum = 0.0;
+    for k in 0..x.len() {
+        for &j in list.of(k) {
+            let r = (x[k] - x[j as usize]).length();
+            if (j as usize) > k && r < r_cut {
+                sum += form.energy(r) - cut;
+            }
+        }
+    }
+    sum
+}

@@ -25,6 +25,7 @@ impl ForceTerm for LjRepulsion {
         Needs {
             fluid_fluid: false,
             wall_fluid: true,
+            ..Needs::default()
         }
     }
     fn wall_fluid_range(&self) -> f64 {

@@ -31,6 +31,7 @@ impl ForceTerm for LjWallFluid {
         Needs {
             fluid_fluid: false,
             wall_fluid: true,
+            ..Needs::default()
         }
     }
     fn wall_fluid_range(&self) -> f64 {

@@ -4,9 +4,12 @@
 
 pub mod gravity;
 pub mod lj_attraction;
+pub mod lj_cell_cell;
 pub mod lj_form;
 pub mod lj_repulsion;
 pub mod lj_wall_fluid;
+pub mod lj_wall_wall;
+pub mod pectin_spring;
 pub mod prescribed_pressure;
 pub mod sph_fluid;
 pub mod sph_pressure;
@@ -82,6 +85,10 @@ pub enum Field {
 pub struct Needs {
     pub fluid_fluid: bool,
     pub wall_fluid: bool,
+    /// Non-bonded wall-wall pairs of one cell (`nb.ww`).
+    pub wall_self: bool,
+    /// Wall-wall pairs of different cells (`nb.wx`).
+    pub wall_cross: bool,
 }
 
 pub trait ForceTerm: Send + Sync {
@@ -90,6 +97,14 @@ pub trait ForceTerm: Send + Sync {
     fn needs(&self) -> Needs;
     /// Interaction range of the wall-fluid pairs this term uses [m] (0 if none).
     fn wall_fluid_range(&self) -> f64 {
+        0.0
+    }
+    /// Range of the same-cell wall-wall pairs this term uses [m] (0 if none).
+    fn wall_self_range(&self) -> f64 {
+        0.0
+    }
+    /// Range of the cross-cell wall-wall pairs this term uses [m] (0 if none).
+    fn wall_cross_range(&self) -> f64 {
         0.0
     }
     /// Adds this term's forces into `out`.

@@ -66,6 +66,7 @@ impl ForceTerm for SphPressureViscosity {
         Needs {
             fluid_fluid: true,
             wall_fluid: false,
+            ..Needs::default()
         }
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {

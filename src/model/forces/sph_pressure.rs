@@ -27,6 +27,7 @@ impl ForceTerm for SphPressure {
         Needs {
             fluid_fluid: true,
             wall_fluid: false,
+            ..Needs::default()
         }
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {

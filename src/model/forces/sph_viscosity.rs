@@ -33,6 +33,7 @@ impl ForceTerm for SphViscosity {
         Needs {
             fluid_fluid: true,
             wall_fluid: false,
+            ..Needs::default()
         }
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
