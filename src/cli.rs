@@ -145,6 +145,12 @@ pub struct SimulateArgs {
     /// Simulate again even when this run is already recorded as done.
     #[arg(long)]
     pub force: bool,
+    /// The scene: one cell, a pair, or a 2 x 2 quad of cells.
+    #[arg(long, default_value = "single", value_parser = ["single", "pair", "quad"])]
+    pub scene: String,
+    /// The protocol: inflation to turgor, or inflation then the dryness states.
+    #[arg(long, default_value = "inflation", value_parser = ["inflation", "drying"])]
+    pub protocol: String,
     #[command(flatten)]
     pub params: ParamArgs,
 }

@@ -6,6 +6,7 @@ use cellsph::cli::{
     BenchScene, Cli, ExpandArgs, QueryArgs, QueryFormat, ReportArgs, RunArgs, SimulateArgs,
     SummaryFormat, Verb,
 };
+use cellsph::manifest::resolve::{Protocol, Scene};
 use cellsph::manifest::{self, Experiment, Recording, RunSpec};
 use cellsph::model::params::Params;
 use cellsph::record;
@@ -48,9 +49,18 @@ fn expand(args: ExpandArgs) -> ExitCode {
         Ok(e) => e,
         Err(c) => return c,
     };
-    let mut text = format!("{:<16}  {}\n", "run_id", "label");
+    let mut text = format!(
+        "{:<16}  {:<6}  {:<40}  {}\n",
+        "run_id", "scene", "label", "terms"
+    );
     for r in &exp.runs {
-        text.push_str(&format!("{:<16}  {}\n", r.id, r.label));
+        let terms = cellsph::scene::term_names(&r.params, r.scene.n_cells()).join(",");
+        text.push_str(&format!(
+            "{:<16}  {:<6}  {:<40}  {terms}\n",
+            r.id,
+            r.scene.name(),
+            r.label
+        ));
     }
     emit(&text);
     match plan::write_plan(&exp, &args.out) {
@@ -161,8 +171,18 @@ fn simulate(args: SimulateArgs) -> ExitCode {
         return bad_input(&errs);
     }
     let threads = args.threads.unwrap_or_else(runner::cores).max(1);
-    let spec = RunSpec::from_params(
+    let scene = Scene::ALL[Scene::NAMES
+        .iter()
+        .position(|n| *n == args.scene)
+        .unwrap_or(0)];
+    let protocol = Protocol::ALL[Protocol::NAMES
+        .iter()
+        .position(|n| *n == args.protocol)
+        .unwrap_or(0)];
+    let spec = RunSpec::with_scene(
         p,
+        scene,
+        protocol,
         Recording {
             frames: vec![],
             fields: vec![],

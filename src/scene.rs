@@ -4,12 +4,16 @@
 
 pub mod dam_break;
 
+use crate::model::contraction_field::{FieldSpec, bond_field};
 use crate::model::damping_split::PairwiseExactDamping;
 use crate::model::derived::Derived;
 use crate::model::forces::lj_attraction::LjAttraction;
+use crate::model::forces::lj_cell_cell::LjCellCell;
 use crate::model::forces::lj_form::LjForm;
 use crate::model::forces::lj_repulsion::LjRepulsion;
 use crate::model::forces::lj_wall_fluid::LjWallFluid;
+use crate::model::forces::lj_wall_wall::LjWallWall;
+use crate::model::forces::pectin_spring::{PectinSpring, pectin_pairs};
 use crate::model::forces::sph_fluid::SphPressureViscosity;
 use crate::model::forces::sph_pressure::SphPressure;
 use crate::model::forces::sph_viscosity::SphViscosity;
@@ -24,7 +28,8 @@ use crate::model::kernel::Kernel;
 use crate::model::limits::{LimitInputs, Limits};
 use crate::model::monitors::Thresholds;
 use crate::model::morton;
-use crate::model::params::{DampingIntegration, Params, WcModel};
+use crate::model::neighbours::PairList;
+use crate::model::params::{DampingIntegration, FluidTension, Params, WallWallMode, WcModel};
 use crate::model::sph;
 use crate::model::state::{CellRange, FluidState, State, WallState};
 use crate::model::system::{CellFlux, System};
@@ -45,10 +50,82 @@ pub struct Built {
     pub max_circumradius_m: f64,
     /// Set-up warnings (time step near a limit, r_0 too small for the mesh holes).
     pub warnings: Vec<String>,
+    /// Pectin pairs chosen between the cells (0 for one cell).
+    pub pectin_pairs: usize,
+}
+
+/// What the terms' constants depend on beyond the parameters: the measured mesh and the layout.
+#[derive(Clone, Debug)]
+pub struct TermGeometry {
+    /// Wall-fluid LJ r_0 and attraction cut-off [m].
+    pub r0: f64,
+    pub rc: f64,
+    /// Mean rest length of the wall bonds at X/X0 = 1 [m].
+    pub mean_l0: f64,
+    pub n_cells: usize,
+    pub n_wall: usize,
+    /// Whether the contraction multiplier varies over the wall.
+    pub heterogeneous: bool,
+    /// Pectin pairs (j, k, d0) chosen at t = 0.
+    pub pectin: Vec<(u32, u32, f64)>,
+}
+
+/// Whether the wall contraction is switched on.
+fn contraction_on(p: &Params) -> bool {
+    let on = match p.wc_model {
+        WcModel::RestLength => p.wc_beta > 0.0,
+        WcModel::NormalPressure => p.contraction_coefficient_pa > 0.0,
+    };
+    p.term_contraction && on
+}
+
+/// Whether the wall-wall self-contact repulsion is built (physics.md 0.7: whenever the
+/// contraction is heterogeneous; the normal-pressure reading buckles the wall too, 0.6 item 5).
+fn wall_wall_on(p: &Params, heterogeneous: bool) -> bool {
+    match p.wall_wall {
+        WallWallMode::On => true,
+        WallWallMode::Off => false,
+        WallWallMode::Auto => {
+            contraction_on(p) && (heterogeneous || p.wc_model == WcModel::NormalPressure)
+        }
+    }
+}
+
+/// The contraction field settings of the parameters.
+pub fn field_spec(p: &Params) -> FieldSpec {
+    FieldSpec {
+        field: p.wc_field,
+        spread: p.wc_spread,
+        length: p.wc_correlation_m,
+        seed: p.wc_seed,
+        patches: p.wc_patches,
+        patch_factor: p.wc_patch_factor,
+    }
+}
+
+/// The names of the terms a scene of `n_cells` cells builds from `p`, in evaluation order, plus
+/// the wall damping when it is integrated outside the force terms (`wall_damping_exact`).
+pub fn term_names(p: &Params, n_cells: usize) -> Vec<&'static str> {
+    let d = Derived::new(p);
+    let g = TermGeometry {
+        r0: 1.0,
+        rc: 2.0,
+        mean_l0: 1.0,
+        n_cells,
+        n_wall: 0,
+        heterogeneous: field_spec(p).heterogeneous() && p.wc_model == WcModel::RestLength,
+        pectin: Vec::new(),
+    };
+    let mut names: Vec<&'static str> = terms(p, &d, &g).iter().map(|t| t.name()).collect();
+    if damping_split(p).is_some() {
+        names.push("wall_damping_exact");
+    }
+    names
 }
 
 /// The force terms the parameters switch on, each with its constants.
-pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm>> {
+pub fn terms(p: &Params, d: &Derived, g: &TermGeometry) -> Vec<Box<dyn ForceTerm>> {
+    let (r0, rc) = (g.r0, g.rc);
     let mut t: Vec<Box<dyn ForceTerm>> = Vec::new();
     let (n1, n2) = (p.lj_n1 as i32, p.lj_n2 as i32);
     let lj_scale = lj_scale(p);
@@ -106,11 +183,7 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
             k_b: p.bending_n_m_per_rad,
         }));
     }
-    let wc_on = match p.wc_model {
-        WcModel::RestLength => p.wc_beta > 0.0,
-        WcModel::NormalPressure => p.contraction_coefficient_pa > 0.0,
-    };
-    if p.term_contraction && wc_on {
+    if contraction_on(p) {
         t.push(Box::new(WallContraction {
             model: p.wc_model,
             k_s: d.spring_constant_n_per_m,
@@ -118,7 +191,45 @@ pub fn terms(p: &Params, d: &Derived, r0: f64, rc: f64) -> Vec<Box<dyn ForceTerm
             k_wc: p.contraction_coefficient_pa,
         }));
     }
+    if wall_wall_on(p, g.heterogeneous) && p.lj_repulsion_n_m > 0.0 {
+        t.push(Box::new(LjWallWall {
+            form: LjForm {
+                f0: p.lj_repulsion_n_m * lj_scale,
+                r0: p.wall_wall_range * g.mean_l0,
+                n1,
+                n2,
+            },
+            beta: rest_length_beta(p),
+        }));
+    }
+    // aggregates only: a single cell builds no cell-cell term
+    if g.n_cells > 1 && p.term_pectin && p.pectin_stiffness_n_per_m > 0.0 {
+        t.push(Box::new(PectinSpring::new(
+            p.pectin_stiffness_n_per_m,
+            g.n_wall,
+            &g.pectin,
+        )));
+    }
+    if g.n_cells > 1 && p.term_cell_cell && p.lj_cell_cell_n_m > 0.0 {
+        t.push(Box::new(LjCellCell {
+            form: LjForm {
+                f0: p.lj_cell_cell_n_m,
+                r0: 0.5 * p.pectin_gap_m,
+                n1,
+                n2,
+            },
+        }));
+    }
     t
+}
+
+/// beta_wc of the rest-length contraction, 0 when the scene has none.
+fn rest_length_beta(p: &Params) -> f64 {
+    if p.term_contraction && p.wc_model == WcModel::RestLength {
+        p.wc_beta
+    } else {
+        0.0
+    }
 }
 
 fn damping_on(p: &Params) -> bool {
@@ -149,6 +260,13 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
     cells_at(p, &[DVec3::ZERO])
 }
 
+/// The paper's aggregates (physics.md 2.16): 1 cell, 2 along x, or 4 on a 2 x 2 square in the xy
+/// plane, centres 2 R0 + t_p apart, so neighbouring walls start the pectin gap t_p apart.
+pub fn aggregate(p: &Params, n_cells: usize) -> Result<Built, Vec<String>> {
+    let centres = layout(n_cells, 2.0 * p.cell_radius_m + p.pectin_gap_m).map_err(|e| vec![e])?;
+    cells_at(p, &centres)
+}
+
 /// Cell centres of `n` cells side by side `spacing` apart: one at the origin, two along x, four
 /// on a square in the xy plane. (The benchmark's layout; the aggregate scenes of the drying
 /// studies add the pectin springs and cell-cell repulsion between them.)
@@ -169,8 +287,10 @@ pub fn layout(n: usize, spacing: f64) -> Result<Vec<DVec3>, String> {
     }
 }
 
-/// Identical cells centred at `centres`, each with its own wall, fluid and mass transfer; the
-/// neighbour lists keep every pair inside one cell, so the cells do not interact.
+/// Identical cells centred at `centres`, each with its own wall, fluid, mass transfer and
+/// contraction field. Fluid and wall-fluid pairs stay inside one cell; with more than one cell
+/// the walls of different cells interact through the pectin springs (pairs chosen here, within
+/// t_p + `pectin-pair-range` mean edges) and the cell-cell LJ repulsion.
 pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
     let errs = p.validate();
     if !errs.is_empty() {
@@ -245,23 +365,56 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
             .collect(),
     };
     let mut topo = WallTopology::default();
-    for c in 0..n_cells {
-        topo.append(&mesh, (c * nw1) as u32, &state.wall.x);
+    let spec = field_spec(p);
+    let heterogeneous = spec.heterogeneous() && rest_length_beta(p) > 0.0;
+    for (c, centre) in centres.iter().enumerate() {
+        let offset = (c * nw1) as u32;
+        let bonds_before = topo.bonds.len();
+        topo.append(&mesh, offset, &state.wall.x);
+        if heterogeneous {
+            let xw = &state.wall.x[c * nw1..(c + 1) * nw1];
+            let vertex = spec.vertex_field(xw, *centre, c as u64);
+            let b = bonds_before..topo.bonds.len();
+            let xi = bond_field(&vertex, &topo.bonds[b.clone()], &topo.l0[b.clone()], offset);
+            topo.wc_xi[b].copy_from_slice(&xi);
+        }
     }
-    let terms = terms(p, &d, r0, rc);
+    let pectin = if n_cells > 1 {
+        pectin_pairs(
+            &state.wall.x,
+            &state.wall.cell,
+            p.pectin_gap_m + p.pectin_pair_range_edges * mean_edge,
+        )
+    } else {
+        Vec::new()
+    };
+    let pectin_count = pectin.len();
+    let geometry = TermGeometry {
+        r0,
+        rc,
+        mean_l0: topo.l0.iter().sum::<f64>() / topo.l0.len().max(1) as f64,
+        n_cells,
+        n_wall: nw,
+        heterogeneous,
+        pectin,
+    };
+    let terms = terms(p, &d, &geometry);
     check_fields(&terms)?;
     let want_ff = terms.iter().any(|t| t.needs().fluid_fluid) || nf > 0;
     let want_wf = terms.iter().any(|t| t.needs().wall_fluid);
-    let wf_range = terms
-        .iter()
-        .map(|t| t.wall_fluid_range())
-        .fold(0.0, f64::max);
-    let nb = Neighbourhood::new(
+    let range =
+        |f: fn(&dyn ForceTerm) -> f64| terms.iter().map(|t| f(t.as_ref())).fold(0.0, f64::max);
+    let mut nb = Neighbourhood::new(
         want_ff,
         want_wf,
-        wf_range,
+        range(|t| t.wall_fluid_range()),
         p.neighbour_skin_h * p.smoothing_length_m,
     );
+    nb.ww_range = range(|t| t.wall_self_range());
+    nb.wx_range = range(|t| t.wall_cross_range());
+    if nb.ww_range > 0.0 {
+        nb.ww_exclude = bonded_rows(&topo, nw);
+    }
     let lambda = topo.laplacian_lambda_max(nw);
     let mut system = System {
         state,
@@ -272,8 +425,13 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         kernel: Kernel::new(p.kernel),
         x_over_x0: 1.0,
         dt: p.dt_s,
-        eos: sph::Eos::Linear {
-            k: p.compression_modulus_pa,
+        eos: match p.fluid_tension {
+            FluidTension::Allow => sph::Eos::Linear {
+                k: p.compression_modulus_pa,
+            },
+            FluidTension::Clamp => sph::Eos::LinearClamped {
+                k: p.compression_modulus_pa,
+            },
         },
         h0: p.smoothing_length_m,
         h_update: p.h_update,
@@ -284,17 +442,15 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
                 osmotic: p.osmotic_pa,
                 rho0: d.rho_nominal_kg_m3,
                 transferred: 0.0,
+                drain_to: None,
+                drain_drive: p.drain_drive_pa,
             };
             n_cells
         ],
         mean_pressure: vec![0.0; n_cells],
         wall_area: vec![0.0; n_cells],
         spring_constant: d.spring_constant_n_per_m,
-        rest_length_beta: if p.term_contraction && p.wc_model == WcModel::RestLength {
-            p.wc_beta
-        } else {
-            0.0
-        },
+        rest_length_beta: rest_length_beta(p),
         r0_wall_fluid: r0,
         uniform_inv_h: None,
         wall_fixed: false,
@@ -333,7 +489,21 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         rc_m: rc,
         max_circumradius_m: max_cr,
         warnings,
+        pectin_pairs: pectin_count,
     })
+}
+
+/// Each wall particle's bonded neighbours, sorted (left out of the self-contact pairs).
+fn bonded_rows(topo: &WallTopology, n_wall: usize) -> PairList {
+    let mut offsets = vec![0u32];
+    let mut idx = Vec::new();
+    for k in 0..n_wall {
+        let mut row: Vec<u32> = topo.adjacency.of(k).iter().map(|&(j, _)| j).collect();
+        row.sort_unstable();
+        idx.extend(row);
+        offsets.push(idx.len() as u32);
+    }
+    PairList { offsets, idx }
 }
 
 /// Every field a term reads must be one this system maintains.

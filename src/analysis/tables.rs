@@ -244,17 +244,33 @@ pub struct StateRow {
     pub metrics: Vec<(&'static str, f64)>,
 }
 
-/// The model's value of each reference metric, in the reference units (µm, µm², ratios).
+/// The model's value of each reference metric, in the reference units (µm, µm², ratios): per
+/// run and state, the one cell of a single-cell run, or an aggregate's mean over its cells (the
+/// row with `cell` null). X/X0 is the state's target (exact under the prescribed-mass protocol).
 pub fn state_rows(out: &Outputs) -> Result<Vec<StateRow>> {
+    let aggregates = collect(
+        out.states
+            .clone()
+            .filter(col("cell").is_null())
+            .select([col("run_id")])
+            .unique(None, UniqueKeepStrategy::First),
+    )?;
+    let aggregate_ids: Vec<String> = strs(&aggregates, "run_id")?.into_iter().flatten().collect();
     let df = collect(
         out.states
             .clone()
-            .filter(col("cell").eq(lit(0u64)))
+            .filter(
+                col("cell").is_null().or(col("cell").eq(lit(0u64)).and(
+                    col("run_id")
+                        .is_in(lit(Series::new("ids".into(), aggregate_ids)), false)
+                        .not(),
+                )),
+            )
             .sort(["run_id", "state"], SortMultipleOptions::default()),
     )?;
     let ids = strs(&df, "run_id")?;
     let state = f64s(&df, "state")?;
-    let x = f64s(&df, "x_over_x0")?;
+    let x = f64s(&df, "x_over_x0_target")?;
     let get = |n: &str| f64s(&df, n);
     let (area, diam, per, round) = (
         get("area_m2")?,

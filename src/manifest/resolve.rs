@@ -15,6 +15,10 @@ use std::path::{Path, PathBuf};
 pub enum Scene {
     /// One cell at the origin.
     Single,
+    /// Two cells along x, the pectin gap apart.
+    Pair,
+    /// Four cells on a 2 x 2 square in the xy plane.
+    Quad,
 }
 
 /// How a run drives its scene.
@@ -23,27 +27,32 @@ pub enum Scene {
 pub enum Protocol {
     /// Flux-off relaxation, then inflation to turgor until steady (physics.md 0.5).
     Inflation,
+    /// Inflation, then every dryness state of `dryness-states` (physics.md 2.12, 0.6).
+    Drying,
 }
 
 impl Scene {
     /// Every scene, in the order of `NAMES`.
-    pub const ALL: &[Scene] = &[Scene::Single];
-    pub const NAMES: &[&str] = &["single"];
+    pub const ALL: &[Scene] = &[Scene::Single, Scene::Pair, Scene::Quad];
+    pub const NAMES: &[&str] = &["single", "pair", "quad"];
     pub fn name(self) -> &'static str {
+        Scene::NAMES[self as usize]
+    }
+    pub fn n_cells(self) -> usize {
         match self {
-            Scene::Single => "single",
+            Scene::Single => 1,
+            Scene::Pair => 2,
+            Scene::Quad => 4,
         }
     }
 }
 
 impl Protocol {
     /// Every protocol, in the order of `NAMES`.
-    pub const ALL: &[Protocol] = &[Protocol::Inflation];
-    pub const NAMES: &[&str] = &["inflation"];
+    pub const ALL: &[Protocol] = &[Protocol::Inflation, Protocol::Drying];
+    pub const NAMES: &[&str] = &["inflation", "drying"];
     pub fn name(self) -> &'static str {
-        match self {
-            Protocol::Inflation => "inflation",
-        }
+        Protocol::NAMES[self as usize]
     }
 }
 
@@ -415,7 +424,32 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
     let mut seen = Vec::new();
     let mut dims: Vec<Dim> = Vec::new();
     let mut axes_order: Vec<String> = Vec::new();
-    for axis in check_axes(&mut c, &m.product, "grid.product", &mut seen) {
+    // `scene` may vary like a parameter: [grid.product] scene = ["single", "pair", "quad"]
+    let (scene_axis, product): (Axes, Axes) =
+        m.product.iter().cloned().partition(|(k, _)| k.v == "scene");
+    for (_, values) in &scene_axis {
+        let mut points = Vec::new();
+        for v in values {
+            match &v.v {
+                RawValue::Str(name) if Scene::NAMES.contains(&name.as_str()) => points.push((
+                    vec![("scene".to_string(), name.clone())],
+                    At {
+                        v: (),
+                        line: v.line,
+                        col: v.col,
+                    },
+                )),
+                _ => c.err(
+                    v,
+                    "grid.product.scene",
+                    format!("expected one of: {}", Scene::NAMES.join(", ")),
+                ),
+            }
+        }
+        axes_order.push("scene".to_string());
+        dims.push(Dim { points });
+    }
+    for axis in check_axes(&mut c, &product, "grid.product", &mut seen) {
         axes_order.push(axis.key.clone());
         dims.push(Dim {
             points: axis
@@ -512,6 +546,19 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
     for e in &m.exclude {
         let mut conds = Vec::new();
         for (k, v) in &e.v {
+            if k.v == "scene" {
+                match &v.v {
+                    RawValue::Str(name) if axes_order.iter().any(|a| a == "scene") => {
+                        conds.push(("scene".to_string(), name.clone()))
+                    }
+                    _ => c.err(
+                        v,
+                        "grid.exclude.scene",
+                        "the scene is not an axis of this grid, or this is not a scene name",
+                    ),
+                }
+                continue;
+            }
             if k.v == "ablation" {
                 match &v.v {
                     RawValue::Str(s) if ablation_names.contains(s) => {
@@ -598,9 +645,12 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
         }
         let mut p = base.clone();
         let mut ablation = None;
+        let mut scene = scene;
         for (k, v) in &assigns {
             if k == "ablation" {
                 ablation = Some(v.clone());
+            } else if k == "scene" {
+                scene = Scene::ALL[Scene::NAMES.iter().position(|n| n == v).unwrap_or(0)];
             } else if let Err(e) = p.set(k, v) {
                 c.err(&place, k, e);
             }
@@ -665,7 +715,17 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
 impl RunSpec {
     /// A one-run experiment's run from parameters alone (`harness simulate`).
     pub fn from_params(params: Params, recording: Recording) -> RunSpec {
-        let (scene, protocol, material) = (Scene::Single, Protocol::Inflation, "apple".to_string());
+        RunSpec::with_scene(params, Scene::Single, Protocol::Inflation, recording)
+    }
+
+    /// A one-run experiment's run of a given scene and protocol.
+    pub fn with_scene(
+        params: Params,
+        scene: Scene,
+        protocol: Protocol,
+        recording: Recording,
+    ) -> RunSpec {
+        let material = "apple".to_string();
         RunSpec {
             id: id::run_id(scene, protocol, &material, &params, &recording),
             label: "base".into(),

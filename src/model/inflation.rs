@@ -36,6 +36,10 @@ pub struct InflationConfig {
 pub enum Phase {
     Relax,
     Inflate,
+    /// Water leaves towards the next dryness state (Protocol A's drain).
+    Drain,
+    /// A dryness state relaxing to steady state.
+    Dry,
 }
 
 /// One row of the time series, per cell.
@@ -44,6 +48,10 @@ pub struct Sample {
     pub t_s: f64,
     pub step: u64,
     pub phase: Phase,
+    /// Dryness state index (0 = inflation and the fresh state).
+    pub state: usize,
+    /// The X/X0 the wall contraction sees now.
+    pub x_over_x0: f64,
     pub cell: usize,
     pub fluid_mass_kg: f64,
     pub transferred_mass_kg: f64,
@@ -66,6 +74,10 @@ pub struct Sample {
     pub min_neighbours: usize,
     pub min_wall_fluid_over_r0: f64,
     pub mean_h_m: f64,
+    /// Fluid volume sum(m/rho) over the volume the wall encloses (cavitation below ~0.8).
+    pub fluid_volume_ratio: f64,
+    /// Smallest fluid-fluid distance (particles pairing up when the fluid cavitates) [m].
+    pub min_fluid_distance_m: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -111,6 +123,8 @@ pub struct Outcome {
     /// Inflation time (after the relaxation) at which the cell became steady [s].
     pub time_to_steady_s: Option<f64>,
     pub summary: Summary,
+    /// The same window means, cell by cell.
+    pub cells: Vec<Summary>,
     pub shape: Shape,
     /// Fluid mass after the relaxation, before inflation [kg].
     pub initial_fluid_mass_kg: f64,
@@ -179,18 +193,19 @@ pub fn sample(sys: &System, c: usize, phase: Phase, cfg: &InflationConfig) -> Sa
     let f_model = hoop::model_hoop_force(&s.wall.x, &bonds, &rest, sys.spring_constant, centre);
     let f_theory = hoop::theory_hoop_force(p, r_f);
     let (mut n_sum, mut n_min) = (0usize, usize::MAX);
-    let mut d_min = f64::INFINITY;
+    let (mut d_min, mut ff_min) = (f64::INFINITY, f64::INFINITY);
+    let mut fluid_volume = 0.0;
     for i in cell.fluid.clone() {
-        let n = sys
-            .nb
-            .ff
-            .of(i)
-            .iter()
-            .filter(|&&j| {
-                let j = j as usize;
-                (s.fluid.x[i] - s.fluid.x[j]).length() < 2.0 * 0.5 * (s.fluid.h[i] + s.fluid.h[j])
-            })
-            .count();
+        fluid_volume += s.fluid.m[i] / s.fluid.rho[i];
+        let mut n = 0;
+        for &j in sys.nb.ff.of(i) {
+            let j = j as usize;
+            let r = (s.fluid.x[i] - s.fluid.x[j]).length();
+            ff_min = ff_min.min(r);
+            if r < 2.0 * 0.5 * (s.fluid.h[i] + s.fluid.h[j]) {
+                n += 1;
+            }
+        }
         n_sum += n;
         n_min = n_min.min(n);
         for &k in sys.nb.fw.of(i) {
@@ -198,15 +213,18 @@ pub fn sample(sys: &System, c: usize, phase: Phase, cfg: &InflationConfig) -> Sa
         }
     }
     let nf = cell.fluid.len().max(1) as f64;
+    let volume = measure::enclosed_volume(&s.wall.x, tris);
     Sample {
         t_s: s.t,
         step: s.step,
         phase,
+        state: 0,
+        x_over_x0: sys.x_over_x0,
         cell: c,
         fluid_mass_kg: s.fluid_mass(c),
         transferred_mass_kg: sys.flux[c].transferred,
         mean_pressure_pa: p,
-        volume_m3: measure::enclosed_volume(&s.wall.x, tris),
+        volume_m3: volume,
         wall_area_m2: sys.wall_area[c],
         kinetic_energy_j: s.kinetic_energy(),
         wall_rg_m: measure::radius_of_gyration(xw),
@@ -231,10 +249,12 @@ pub fn sample(sys: &System, c: usize, phase: Phase, cfg: &InflationConfig) -> Sa
             f64::MAX
         },
         mean_h_m: s.fluid.h[cell.fluid.clone()].iter().sum::<f64>() / nf,
+        fluid_volume_ratio: fluid_volume / volume,
+        min_fluid_distance_m: ff_min,
     }
 }
 
-fn summarise(window: &[Sample]) -> Summary {
+pub fn summarise(window: &[Sample]) -> Summary {
     let n = window.len().max(1) as f64;
     let mean = |f: &dyn Fn(&Sample) -> f64| window.iter().map(f).sum::<f64>() / n;
     Summary {
@@ -368,11 +388,18 @@ pub fn run(
     } else {
         Shape::default()
     };
+    let cells = (0..n_cells)
+        .map(|c| {
+            let w: Vec<Sample> = window.iter().filter(|s| s.cell == c).cloned().collect();
+            summarise(&w)
+        })
+        .collect();
     Outcome {
         status,
         steady,
         time_to_steady_s: time_to_steady,
         summary: summarise(&window),
+        cells,
         shape,
         initial_fluid_mass_kg: initial_mass,
         rho0_kg_m3: rho0.iter().sum::<f64>() / n_cells.max(1) as f64,

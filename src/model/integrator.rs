@@ -53,7 +53,17 @@ impl System {
             dt,
         );
         for (c, flux) in self.flux.iter_mut().enumerate() {
-            if flux.on && flux.permeability > 0.0 {
+            if let Some(target) = flux.drain_to {
+                let before = s.fluid_mass(c);
+                let rate = -flux.rho0 * flux.permeability * self.wall_area[c] * flux.drain_drive;
+                // the last step takes exactly what is left, so the state's X/X0 is exact
+                let dm = (rate * dt).max(target - before).min(0.0);
+                mass_transfer::distribute(&mut s.fluid, s.cells[c].fluid.clone(), dm);
+                flux.transferred += s.fluid_mass(c) - before;
+                if before + dm <= target {
+                    flux.drain_to = None;
+                }
+            } else if flux.on && flux.permeability > 0.0 {
                 let rate = mass_transfer::mass_rate(
                     flux.rho0,
                     flux.permeability,

@@ -2,8 +2,10 @@
 //! per force term, mass transfer, integrator, protocols, measurements, stability limits and
 //! monitors.
 
+pub mod contraction_field;
 pub mod damping_split;
 pub mod derived;
+pub mod drying;
 pub mod forces;
 pub mod geometry;
 pub mod inflation;

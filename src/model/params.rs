@@ -73,6 +73,33 @@ impl ParamValue for bool {
     }
 }
 
+/// A list of numbers, written "1, 0.9, 0.8" (manifests give it as one string).
+impl ParamValue for Vec<f64> {
+    fn parse_value(s: &str) -> Result<Self, String> {
+        let v: Result<Vec<f64>, String> = s
+            .split(',')
+            .map(|x| {
+                let x = x.trim();
+                match x.parse::<f64>() {
+                    Ok(v) if v.is_finite() => Ok(v),
+                    _ => Err(format!("`{x}` in `{s}` is not a finite number")),
+                }
+            })
+            .collect();
+        let v = v?;
+        if v.is_empty() {
+            return Err("an empty list".into());
+        }
+        Ok(v)
+    }
+    fn show(&self) -> String {
+        self.iter()
+            .map(|x| format!("{x}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// Defines a string-valued enum parameter: `choice_enum!(Name { Variant = "text", ... })`.
 macro_rules! choice_enum {
     ($(#[$meta:meta])* $name:ident { $($(#[$vmeta:meta])* $variant:ident = $text:literal),+ $(,)? }) => {
@@ -156,6 +183,56 @@ choice_enum!(
         Explicit = "explicit",
         /// Exactly, bond by bond, in a symmetric sweep between the kick and the drift (damping_split.rs): no damping limit on dt.
         PairwiseExact = "pairwise_exact",
+    }
+);
+
+choice_enum!(
+    /// The spatial pattern of the rest-length contraction multiplier xi (physics.md 0.7).
+    WcField {
+        /// Seeded Gaussian-smoothed white noise of length `wc-correlation`, mapped to a lognormal of mean 1 and spread `wc-spread` (0: uniform).
+        Correlated = "correlated",
+        /// `wc-patches` caps of geodesic radius `wc-correlation` contracting `wc-patch-factor` times more.
+        Patchy = "patchy",
+    }
+);
+
+choice_enum!(
+    /// Wall-wall self-contact repulsion of a cell (physics.md 2.17, 0.7).
+    WallWallMode {
+        /// On whenever the contraction is heterogeneous (correlated with spread > 0, or patchy) and on.
+        Auto = "auto",
+        On = "on",
+        Off = "off",
+    }
+);
+
+choice_enum!(
+    /// How a dryness state is imposed (physics.md 2.12).
+    DryingProtocol {
+        /// Protocol A: drain through the wall at the L_p law with a constant drive until M = M_fresh X/X0, then relax with the flux off.
+        PrescribedMass = "prescribed_mass",
+        /// Protocol B: pi = P_T(X) and the flux law runs; the achieved X/X0 is recorded.
+        Osmotic = "osmotic",
+    }
+);
+
+choice_enum!(
+    /// The fresh fluid mass M_fresh that X/X0 = M / M_fresh refers to (physics.md 2.12).
+    FreshMass {
+        /// The fluid mass at the end of inflation (the turgid fresh state).
+        Inflated = "inflated",
+        /// The initial fluid mass of Table 1.
+        Initial = "initial",
+    }
+);
+
+choice_enum!(
+    /// What the EOS does with fluid in tension (physics.md 0.6 item 4).
+    FluidTension {
+        /// P = K (rho/rho_0 - 1) as it is, negative below rho_0 (the fluid may pull on the wall).
+        Allow = "allow",
+        /// P = max(0, K (rho/rho_0 - 1)): no tension, the fluid detaches instead of cavitating into a film.
+        Clamp = "clamp",
     }
 );
 
@@ -303,6 +380,39 @@ params! {
     wc_model: WcModel = WcModel::RestLength, "wc-model", "-";
     /// Contraction strain per unit of moisture lost, beta_wc in eps = beta (1 - X/X0) (physics.md 0.6 item 2).
     wc_beta: f64 = 0.4, "wc-beta", "-";
+    /// Pattern of the contraction multiplier over the wall: correlated (default) or patchy (physics.md 0.7).
+    wc_field: WcField = WcField::Correlated, "wc-field", "-";
+    /// Relative standard deviation sigma_wc of the lognormal contraction multiplier (0: uniform contraction, the ablation) (physics.md 0.7).
+    wc_spread: f64 = 0.5, "wc-spread", "-";
+    /// Correlation length l_wc of the contraction field (Gaussian smoothing length), and the cap radius of the patchy field (physics.md 0.7).
+    wc_correlation_m: f64 = 25e-6, "wc-correlation", "m";
+    /// Seed of the contraction field (report it; run at least 3 for a curve, physics.md 0.7).
+    wc_seed: u64 = 1, "wc-seed", "-";
+    /// Number of caps of the patchy field.
+    wc_patches: usize = 6, "wc-patches", "-";
+    /// How many times more the caps of the patchy field contract (physics.md 0.7: 3).
+    wc_patch_factor: f64 = 3.0, "wc-patch-factor", "-";
+    /// Wall-wall self-contact repulsion: auto (on when the contraction is heterogeneous), on or off (physics.md 2.17, 0.7).
+    wall_wall: WallWallMode = WallWallMode::Auto, "wall-wall", "-";
+    /// Range of the wall-wall repulsion as a fraction of the current mean rest length (physics.md 0.7).
+    wall_wall_range: f64 = 0.5, "wall-wall-range", "rest lengths";
+    /// EOS in tension: allow (default) or clamp P >= 0 (physics.md 0.6 item 4).
+    fluid_tension: FluidTension = FluidTension::Allow, "fluid-tension", "-";
+
+    // ---- aggregates (physics.md 2.10, 2.16) -------------------------------------------------
+    /// Initial pectin-layer gap t_p between neighbouring cells [SEED Table 1].
+    pectin_gap_m: f64 = 8e-6, "pectin-gap", "m";
+    /// Pectin spring constant k_p [SEED Table 1].
+    pectin_stiffness_n_per_m: f64 = 1.0, "pectin-stiffness", "N/m";
+    /// Pectin pairs are chosen within t_p + this many mean wall edges (physics.md 2.10: d_pair = t_p + l_w).
+    pectin_pair_range_edges: f64 = 1.0, "pectin-pair-range", "mean edges";
+    /// Cell-cell LJ strength f_0^c, with r_0c = t_p / 2 [SEED Table 1; N m in this force law].
+    lj_cell_cell_n_m: f64 = 1e-10, "lj-cell-cell", "N m";
+    /// Switch off the pectin springs (ablation).
+    term_pectin: bool = true, "term-pectin", "-";
+    /// Switch off the cell-cell LJ repulsion (ablation).
+    term_cell_cell: bool = true, "term-cell-cell", "-";
+
     /// First (repulsive) LJ exponent n1 (physics.md 2.5).
     lj_n1: usize = 12, "lj-n1", "-";
     /// Second (attractive) LJ exponent n2 (physics.md 2.5).
@@ -359,6 +469,24 @@ params! {
     silhouette_pixels: usize = 200, "silhouette-pixels", "px/R";
     /// Neighbour-list skin as a multiple of h_0: lists are rebuilt once a particle moves half of it.
     neighbour_skin_h: f64 = 0.1, "neighbour-skin", "h_0";
+
+    // ---- drying (physics.md 2.12, 0.6) ------------------------------------------------------
+    /// Dryness states X/X0 after the fresh state, in order (the `drying` protocol).
+    dryness_states: Vec<f64> = vec![0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1], "dryness-states", "-";
+    /// How a dryness state is imposed: prescribed_mass (Protocol A, default) or osmotic (B) (physics.md 2.12).
+    drying_protocol: DryingProtocol = DryingProtocol::PrescribedMass, "drying-protocol", "-";
+    /// M_fresh of X/X0 = M / M_fresh: the inflated mass (default) or the initial one (physics.md 2.12).
+    fresh_mass: FreshMass = FreshMass::Inflated, "fresh-mass", "-";
+    /// Constant drive Psi_d of the Protocol A drain, dM/dt = -rho_0 L_p A Psi_d (physics.md 2.12: P_T0).
+    drain_drive_pa: f64 = 200e3, "drain-drive", "Pa";
+    /// Shortest relaxation of a dryness state after its drain: steady state is not tested before.
+    state_min_time_s: f64 = 5e-6, "state-min-time", "s";
+    /// Longest relaxation of a dryness state (drain included) before it is measured unsteady.
+    state_max_time_s: f64 = 60e-6, "state-max-time", "s";
+    /// A cell counts as cavitated when its fluid volume sum(m/rho) is below this fraction of the volume its wall encloses.
+    cavitation_volume_ratio: f64 = 0.8, "cavitation-volume-ratio", "-";
+    /// A cell counts as cavitated when some fluid particle has fewer neighbours than this within 2h.
+    cavitation_min_neighbours: usize = 4, "cavitation-min-neighbours", "-";
 
     // ---- stability monitors (physics.md 2.14; issue: end a run as unstable) ------------------
     /// Steps between monitor checks.
@@ -443,6 +571,25 @@ impl Params {
         }
         if self.sample_every == 0 || self.monitor_every == 0 {
             errs.push("parameters `sample-every` and `monitor-every` must be >= 1".to_string());
+        }
+        for &x in &self.dryness_states {
+            if !(x > 0.0 && x <= 1.0) {
+                errs.push(format!(
+                    "parameter `dryness-states`: {x} is not an X/X0 in (0, 1]"
+                ));
+            }
+        }
+        if self.dryness_states.windows(2).any(|w| w[1] >= w[0]) {
+            errs.push("parameter `dryness-states` must decrease (drying only loses water)".into());
+        }
+        if self.wc_spread < 0.0 {
+            errs.push("parameter `wc-spread` must be >= 0".into());
+        }
+        if self.wc_correlation_m <= 0.0 {
+            errs.push("parameter `wc-correlation` must be > 0".into());
+        }
+        if self.pectin_gap_m <= 0.0 {
+            errs.push("parameter `pectin-gap` must be > 0 (cells start apart)".into());
         }
         if self.silhouette_pixels < 10 {
             errs.push("parameter `silhouette-pixels` must be >= 10".to_string());

@@ -133,6 +133,9 @@ pub fn uniform_inv_h(h: &[f64]) -> Option<f64> {
 pub enum Eos {
     /// P = K (rho / rho_0 - 1), K [Pa] (the cell model, physics.md 2.3).
     Linear { k: f64 },
+    /// max(0, K (rho / rho_0 - 1)): the cell model with no fluid tension (`fluid-tension = clamp`,
+    /// physics.md 0.6 item 4).
+    LinearClamped { k: f64 },
     /// Tait: P = B ((rho / rho_0)^gamma - 1), clamped at P >= 0, B [Pa] (the dam-break benchmark;
     /// the clamp is SPlisHSPlasH's WCSPH, since a summation density is deficient at a free surface).
     Tait { b: f64, gamma: i32 },
@@ -143,6 +146,7 @@ impl Eos {
     pub fn pressure(&self, rho: f64, rho0: f64) -> f64 {
         match *self {
             Eos::Linear { k } => k * (rho / rho0 - 1.0),
+            Eos::LinearClamped { k } => (k * (rho / rho0 - 1.0)).max(0.0),
             Eos::Tait { b, gamma } => (b * ((rho / rho0).powi(gamma) - 1.0)).max(0.0),
         }
     }

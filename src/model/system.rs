@@ -25,6 +25,11 @@ pub struct CellFlux {
     pub rho0: f64,
     /// Mass that has crossed the wall so far [kg] (bookkeeping: M(t) = M(0) + transferred).
     pub transferred: f64,
+    /// Protocol A's drain: water leaves at dM/dt = -rho_0 L_p A Psi_d until the cell's fluid mass
+    /// is this [kg] (then the drain ends, exactly at it). Takes the place of the osmotic law.
+    pub drain_to: Option<f64>,
+    /// The constant drive Psi_d of the drain [Pa].
+    pub drain_drive: f64,
 }
 
 pub struct System {

@@ -8,7 +8,9 @@ pub const SERIES: &[ColumnDoc] = columns! {
     "run_id" Str "-" "run id";
     "t_s" F64 "s" "simulated time";
     "step" U64 "-" "time step";
-    "phase" Str "-" "relax (flux off) or inflate";
+    "phase" Str "-" "relax (flux off), inflate, drain (towards a dryness state) or dry (a dryness state relaxing)";
+    "state" U64 "-" "dryness state index (0 = inflation and the fresh state)";
+    "x_over_x0" F64 "-" "X/X0 the wall contraction sees (mean M / M_fresh over the cells)";
     "cell" U64 "-" "cell index";
     "fluid_mass_kg" F64 "kg" "fluid mass of the cell";
     "transferred_mass_kg" F64 "kg" "mass that crossed the wall so far";
@@ -28,28 +30,45 @@ pub const SERIES: &[ColumnDoc] = columns! {
     "min_neighbours" U64 "-" "fewest fluid neighbours of any fluid particle";
     "min_wall_fluid_over_r0" F64 "-" "closest wall-fluid distance / r_0";
     "mean_h_m" F64 "m" "mean smoothing length";
+    "fluid_volume_ratio" F64 "-" "fluid volume sum(m/rho) over the volume the wall encloses (cavitation: well below 1)";
+    "min_fluid_distance_m" F64 "m" "smallest fluid-fluid distance (particles pairing up when the fluid cavitates)";
 };
 
 /// `states.parquet`: one row per (dryness state, cell) at steady state.
 pub const STATES: &[ColumnDoc] = columns! {
     "run_id" Str "-" "run id";
     "state" U64 "-" "dryness state index (0 = fresh)";
-    "x_over_x0" F64 "-" "moisture content X/X0";
-    "turgor_target_pa" F64 "Pa" "prescribed turgor P_T(X)";
-    "cell" U64 "-" "cell index";
+    "x_over_x0_target" F64 "-" "target moisture content X/X0 of the state";
+    "x_over_x0" F64 "-" "achieved X/X0 = M / M_fresh (window mean of M)";
+    "turgor_target_pa" F64 "Pa" "prescribed turgor P_T(X) = P_T0 X/X0";
+    "osmotic_pa" F64 "Pa" "osmotic pressure pi(X) of the osmotic protocol (null under prescribed_mass)";
+    "cell" U64 "-" "cell index (null: the aggregate's mean over its cells)";
     "area_m2" F64 "m^2" "projected silhouette area A (mean of x, y, z views)";
     "perimeter_m" F64 "m" "silhouette perimeter P";
     "diameter_m" F64 "m" "equivalent diameter D = sqrt(4A/pi)";
     "roundness" F64 "-" "R = 4 pi A / P^2";
-    "area_ratio" F64 "-" "A/A0 (fresh state = 1)";
+    "area_ratio" F64 "-" "A/A0 (the cell's fresh state = 1)";
     "diameter_ratio" F64 "-" "D/D0";
     "roundness_ratio" F64 "-" "R/R0";
     "mce_percent" F64 "%" "MCE, mean over the last steady window";
     "mean_pressure_pa" F64 "Pa" "mean fluid pressure, window mean";
     "fluid_mass_kg" F64 "kg" "fluid mass, window mean";
+    "transferred_mass_kg" F64 "kg" "mass that crossed the wall since t = 0 (M = M(0) + this)";
     "volume_m3" F64 "m^3" "enclosed volume, window mean";
+    "wall_area_m2" F64 "m^2" "wall surface area, window mean";
+    "fluid_volume_ratio" F64 "-" "smallest fluid/wall volume ratio in the window (cavitation indicator)";
+    "min_neighbours" U64 "-" "fewest fluid neighbours of any particle in the window (cavitation indicator)";
+    "min_fluid_distance_m" F64 "m" "smallest fluid-fluid distance in the window (cavitation indicator)";
+    "cavitated" Bool "-" "fluid_volume_ratio below cavitation-volume-ratio or min_neighbours below cavitation-min-neighbours";
+    "radial_spread" F64 "-" "wrinkling: sigma_r / R of the wall vertices about their centroid";
+    "dihedral_deviation_rad" F64 "rad" "wrinkling: mean |phi - phi_0| of the dihedrals";
+    "hull_area_ratio" F64 "-" "wrinkling: wall area / area of the convex hull of its vertices";
+    "concave_fraction" F64 "-" "wrinkling: fraction of edges that are valleys seen from outside";
+    "concave_fraction_ratio" F64 "-" "concave_fraction relative to the cell's fresh state";
+    "self_intersections" U64 "-" "bonds passing through a triangle of the same wall (0 unless folds cross)";
     "steady" Bool "-" "whether the steady-state test passed";
-    "time_to_steady_s" F64 "s" "simulated time the state took to become steady (null: never)";
+    "time_to_steady_s" F64 "s" "simulated time the state took to become steady, drain included (null: never)";
+    "t_s" F64 "s" "simulated time at the measurement";
     "wall_seconds" F64 "s" "wall-clock time of the run up to this state";
 };
 

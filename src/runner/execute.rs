@@ -3,6 +3,7 @@
 //! run killed at any moment leaves nothing a reader could mistake for a finished one.
 
 use crate::manifest::{FrameField, FrameTime, RunSpec};
+use crate::model::drying::StateOutcome;
 use crate::model::inflation::{Sample, Status};
 use crate::model::system::System;
 use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, STATES};
@@ -130,6 +131,7 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         "ended_at": provenance::now_rfc3339(),
         "wall_seconds": clock.elapsed().as_secs_f64(),
         "cpu_seconds": cpu,
+        "terms": exec.summary.get("terms").cloned().unwrap_or(Value::Null),
         "summary": exec.summary,
         // written last: the status says the run is over
         "status": exec.status.name(),
@@ -194,6 +196,90 @@ fn frame_schema(fields: &[FrameField]) -> Vec<crate::record::table::ColumnDoc> {
         }
     }
     s
+}
+
+/// The rows of `states.parquet`: per state, one per cell and (for an aggregate) one with `cell`
+/// null holding the mean over the cells. Ratios are to the same cell's fresh state.
+pub fn state_rows(run_id: &str, states: &[StateOutcome]) -> Vec<Value> {
+    let Some(fresh) = states.first() else {
+        return Vec::new();
+    };
+    let mut rows = Vec::new();
+    for st in states {
+        let mut cell_rows: Vec<Value> = st
+            .cells
+            .iter()
+            .zip(&fresh.cells)
+            .map(|(c, c0)| {
+                let (sh, sh0, w) = (&c.shape, &c0.shape, &c.wrinkling);
+                json!({
+                    "cell": c.cell as u64,
+                    "x_over_x0": c.x_over_x0,
+                    "area_m2": sh.area,
+                    "perimeter_m": sh.perimeter,
+                    "diameter_m": sh.diameter,
+                    "roundness": sh.roundness,
+                    "area_ratio": sh.area / sh0.area,
+                    "diameter_ratio": sh.diameter / sh0.diameter,
+                    "roundness_ratio": sh.roundness / sh0.roundness,
+                    "mce_percent": c.summary.mce_percent,
+                    "mean_pressure_pa": c.summary.mean_pressure_pa,
+                    "fluid_mass_kg": c.summary.fluid_mass_kg,
+                    "transferred_mass_kg": c.transferred_mass_kg,
+                    "volume_m3": c.summary.volume_m3,
+                    "wall_area_m2": c.summary.wall_area_m2,
+                    "fluid_volume_ratio": c.fluid_volume_ratio,
+                    "min_neighbours": c.min_neighbours as u64,
+                    "min_fluid_distance_m": c.min_fluid_distance_m,
+                    "cavitated": c.cavitated,
+                    "radial_spread": w.radial_spread,
+                    "dihedral_deviation_rad": w.dihedral_deviation_rad,
+                    "hull_area_ratio": w.hull_area_ratio,
+                    "concave_fraction": w.concave_fraction,
+                    "concave_fraction_ratio": w.concave_fraction / c0.wrinkling.concave_fraction,
+                    "self_intersections": w.self_intersections as u64,
+                })
+            })
+            .collect();
+        if cell_rows.len() > 1 {
+            // the aggregate's mean: numbers averaged, flags any, counts summed
+            let mut mean = serde_json::Map::new();
+            for key in cell_rows[0].as_object().expect("object").keys() {
+                let vals: Vec<&Value> = cell_rows.iter().map(|r| &r[key]).collect();
+                let v = match key.as_str() {
+                    "cell" => Value::Null,
+                    "cavitated" => json!(vals.iter().any(|v| v.as_bool() == Some(true))),
+                    "self_intersections" => {
+                        json!(vals.iter().filter_map(|v| v.as_u64()).sum::<u64>())
+                    }
+                    "min_neighbours" => json!(vals.iter().filter_map(|v| v.as_u64()).min()),
+                    _ => {
+                        let xs: Vec<f64> = vals.iter().filter_map(|v| v.as_f64()).collect();
+                        if xs.len() == vals.len() {
+                            json!(xs.iter().sum::<f64>() / xs.len() as f64)
+                        } else {
+                            Value::Null
+                        }
+                    }
+                };
+                mean.insert(key.clone(), v);
+            }
+            cell_rows.push(Value::Object(mean));
+        }
+        for mut r in cell_rows {
+            r["run_id"] = json!(run_id);
+            r["state"] = json!(st.index as u64);
+            r["x_over_x0_target"] = json!(st.x_target);
+            r["turgor_target_pa"] = json!(st.turgor_target_pa);
+            r["osmotic_pa"] = json!(st.osmotic_pa);
+            r["steady"] = json!(st.steady);
+            r["time_to_steady_s"] = json!(st.time_to_steady_s);
+            r["t_s"] = json!(st.t_s);
+            r["wall_seconds"] = json!(st.wall_seconds);
+            rows.push(r);
+        }
+    }
+    rows
 }
 
 /// Appends one frame of every particle to `t`.
@@ -282,20 +368,26 @@ fn simulate_and_record(
     pending.sort_by(f64::total_cmp);
     pending.dedup();
     let mut frame_no = 0u64;
-    let res = single::run(&spec.params, threads, &mut |s, sys| {
-        let mut row = serde_json::to_value(s).expect("sample serialises");
-        row["run_id"] = Value::String(spec.id.clone());
-        series.push_json(&row);
-        if s.cell == 0 {
-            while pending.first().is_some_and(|&t| s.t_s >= t * (1.0 - 1e-9)) {
-                pending.remove(0);
-                push_frame(&mut frames, &spec.id, frame_no, sys, fields);
-                frame_no += 1;
+    let res = single::run(
+        &spec.params,
+        spec.scene,
+        spec.protocol,
+        threads,
+        &mut |s, sys| {
+            let mut row = serde_json::to_value(s).expect("sample serialises");
+            row["run_id"] = Value::String(spec.id.clone());
+            series.push_json(&row);
+            if s.cell == 0 {
+                while pending.first().is_some_and(|&t| s.t_s >= t * (1.0 - 1e-9)) {
+                    pending.remove(0);
+                    push_frame(&mut frames, &spec.id, frame_no, sys, fields);
+                    frame_no += 1;
+                }
+                progress(s);
             }
-            progress(s);
-        }
-        true
-    })
+            true
+        },
+    )
     .map_err(|errs| errs.join("; "))?;
     if spec.recording.frames.contains(&FrameTime::End) {
         push_frame(&mut frames, &spec.id, frame_no, &res.system, fields);
@@ -307,31 +399,8 @@ fn simulate_and_record(
         Status::Stopped { .. } => RunStatus::Stopped,
     };
     let mut states = Table::new(STATES);
-    if status == RunStatus::Done {
-        let o = &res.outcome;
-        let sm = &o.summary;
-        let sh = &o.shape;
-        states.push_json(&json!({
-            "run_id": spec.id,
-            "state": 0u64,
-            "x_over_x0": 1.0,
-            "turgor_target_pa": spec.params.turgor_pa,
-            "cell": 0u64,
-            "area_m2": sh.area,
-            "perimeter_m": sh.perimeter,
-            "diameter_m": sh.diameter,
-            "roundness": sh.roundness,
-            "area_ratio": 1.0,
-            "diameter_ratio": 1.0,
-            "roundness_ratio": 1.0,
-            "mce_percent": sm.mce_percent,
-            "mean_pressure_pa": sm.mean_pressure_pa,
-            "fluid_mass_kg": sm.fluid_mass_kg,
-            "volume_m3": sm.volume_m3,
-            "steady": o.steady,
-            "time_to_steady_s": o.time_to_steady_s,
-            "wall_seconds": res.wall_seconds,
-        }));
+    for row in state_rows(&spec.id, &res.states) {
+        states.push_json(&row);
     }
     let io = |e: std::io::Error, what: &str| format!("cannot write {what}: {e}");
     frames

@@ -1,8 +1,11 @@
-//! One run of the inflation protocol on one cell, timed, with its summary. Both `harness
-//! simulate` and the plan executor drive runs through here; what happens to the samples (series
-//! rows, frames, a progress bar) is the caller's observer.
+//! One run of a scene (one cell, a pair or a quad) under its protocol (inflation, or inflation
+//! then drying), timed, with its summary. Both `harness simulate` and the plan executor drive runs
+//! through here; what happens to the samples (series rows, frames, a progress bar) is the
+//! caller's observer.
 
-use crate::model::inflation::{self, Outcome, Sample, Status};
+use crate::manifest::resolve::{Protocol, Scene};
+use crate::model::drying::{self, DryingConfig, StateOutcome};
+use crate::model::inflation::{Outcome, Sample, Status};
 use crate::model::limits::Limits;
 use crate::model::params::Params;
 use crate::model::system::System;
@@ -24,20 +27,62 @@ pub struct SimulateResult {
     pub derived: crate::model::derived::Derived,
     /// The system as the run left it (for the last frame).
     pub system: System,
+    pub scene: Scene,
+    pub protocol: Protocol,
+    /// The terms the scene built, in evaluation order.
+    pub terms: Vec<&'static str>,
+    /// Pectin pairs of an aggregate (0 for one cell).
+    pub pectin_pairs: usize,
+    /// The fresh state and every dryness state reached, measured cell by cell.
+    pub states: Vec<StateOutcome>,
 }
 
-/// Builds and runs the single-cell inflation; `observe` sees every sample and may stop the run.
+/// The drying settings of the parameters; `protocol = inflation` measures the fresh state only.
+pub fn drying_config(p: &Params, protocol: Protocol, sys: &System) -> DryingConfig {
+    DryingConfig {
+        states: match protocol {
+            Protocol::Inflation => Vec::new(),
+            Protocol::Drying => p.dryness_states.clone(),
+        },
+        protocol: p.drying_protocol,
+        fresh_mass: p.fresh_mass,
+        initial_mass: (0..sys.state.cells.len())
+            .map(|c| sys.state.fluid_mass(c))
+            .collect(),
+        turgor0: p.turgor_pa,
+        min_time: p.state_min_time_s,
+        max_time: p.state_max_time_s,
+        cavitation_volume_ratio: p.cavitation_volume_ratio,
+        cavitation_min_neighbours: p.cavitation_min_neighbours,
+    }
+}
+
+/// Builds the scene and runs its protocol; `observe` sees every sample and may stop the run.
 pub fn run(
     p: &Params,
+    scene_kind: Scene,
+    protocol: Protocol,
     threads: usize,
     observe: &mut dyn FnMut(&Sample, &System) -> bool,
 ) -> Result<SimulateResult, Vec<String>> {
     let start = Instant::now();
-    let mut built = scene::single_cell(p)?;
+    let mut built = scene::aggregate(p, scene_kind.n_cells())?;
+    let terms = scene::term_names(p, scene_kind.n_cells());
+    let pectin_pairs = built.pectin_pairs;
     let cfg = scene::inflation_config(p, &built);
-    let outcome = inflation::run(&mut built.system, &cfg, observe);
+    let dry = drying_config(p, protocol, &built.system);
+    let outcome = drying::run(&mut built.system, &cfg, &dry, observe);
+    let status = outcome.status.clone();
+    let mut outcome_inflation = outcome.inflation;
+    // a drying run's status is the whole run's
+    outcome_inflation.status = status;
     Ok(SimulateResult {
-        outcome,
+        outcome: outcome_inflation,
+        scene: scene_kind,
+        protocol,
+        terms,
+        pectin_pairs,
+        states: outcome.states,
         limits: built.limits,
         params: p.clone(),
         wall_seconds: start.elapsed().as_secs_f64(),
@@ -142,7 +187,51 @@ impl SimulateResult {
             .map(|(k, x)| (k.clone(), x.as_f64().map_or(x.clone(), finite)))
             .collect();
         v["limits"] = Value::Object(limits);
+        v["scene"] = json!(self.scene.name());
+        v["protocol"] = json!(self.protocol.name());
+        v["terms"] = json!(self.terms);
+        v["pectin_pairs"] = json!(self.pectin_pairs);
+        v["states"] = self.states_json();
         v
+    }
+}
+
+impl SimulateResult {
+    /// One object per state: target and achieved X/X0 and the aggregate's mean A/A0, D/D0, R/R0.
+    fn states_json(&self) -> Value {
+        let fresh = self.states.first();
+        let ratio = |s: &StateOutcome, f: &dyn Fn(&drying::CellState) -> f64| {
+            let Some(f0) = fresh else { return Value::Null };
+            let n = s.cells.len().max(1) as f64;
+            finite(
+                s.cells
+                    .iter()
+                    .zip(&f0.cells)
+                    .map(|(c, c0)| f(c) / f(c0))
+                    .sum::<f64>()
+                    / n,
+            )
+        };
+        Value::Array(
+            self.states
+                .iter()
+                .map(|s| {
+                    let n = s.cells.len().max(1) as f64;
+                    json!({
+                        "state": s.index,
+                        "x_target": s.x_target,
+                        "x_over_x0": finite(s.cells.iter().map(|c| c.x_over_x0).sum::<f64>() / n),
+                        "area_ratio": ratio(s, &|c| c.shape.area),
+                        "diameter_ratio": ratio(s, &|c| c.shape.diameter),
+                        "roundness_ratio": ratio(s, &|c| c.shape.roundness),
+                        "mean_pressure_pa": finite(s.cells.iter().map(|c| c.summary.mean_pressure_pa).sum::<f64>() / n),
+                        "steady": s.steady,
+                        "self_intersections": s.cells.iter().map(|c| c.wrinkling.self_intersections).sum::<usize>(),
+                        "cavitated": s.cells.iter().any(|c| c.cavitated),
+                    })
+                })
+                .collect(),
+        )
     }
 }
 

@@ -24,7 +24,7 @@ impl PectinSpring {
 
 /// One-to-one pairs (j, k, distance) between wall particles of different cells within `d_pair`:
 /// every candidate pair sorted by distance, then taken greedily when neither end has a partner.
-pub fn pectin_pairs(x: &[DVec3], cell: &[usize], d_pair: f64) -> Vec<(u32, u32, f64)> {
+pub fn pectin_pairs(x: &[DVec3], cell: &[u32], d_pair: f64) -> Vec<(u32, u32, f64)> {
     let list =
         crate::model::neighbours::PairList::build(x, x, d_pair, |j, k| j < k && cell[j] != cell[k]);
     let mut cand: Vec<(f64, u32, u32)> = (0..x.len())

@@ -4,6 +4,7 @@
 
 pub mod hoop;
 pub mod silhouette;
+pub mod wrinkling;
 
 use glam::DVec3;
 

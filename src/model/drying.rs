@@ -1,0 +1,302 @@
+//! The drying protocol (seed sections 2.4, 3.3; physics.md 2.12, 0.6): inflation to the fresh
+//! turgid state (inflation.rs), then each dryness state X/X0 of the list in turn, relaxed to
+//! steady state and measured cell by cell. X/X0 = M / M_fresh (the solid mass is constant), with
+//! M_fresh the inflated fluid mass (or the initial one, `fresh-mass`). Turgor P_T(X) = P_T0 X/X0
+//! and osmotic pressure pi(X) = P_T(X) per state.
+//!
+//! - prescribed_mass (Protocol A, default): the cell drains through its wall at the L_p law with a
+//!   constant drive, dM/dt = -rho_0 L_p A Psi_d, until M = M_fresh X/X0 exactly; then the flux is
+//!   off while the cell relaxes. X/X0 is exact.
+//! - osmotic (Protocol B): pi = P_T(X) and dM/dt = rho_0 L_p A (pi - P) runs; the state is steady
+//!   when volume, radius of gyration and the pressure-vs-pi balance are; the achieved X/X0 is
+//!   recorded (physics.md 0.6 item 9: it cannot hit a target).
+//!
+//! In both, the wall contraction follows the cell's current X/X0 (the mean over the cells of an
+//! aggregate), so it grows smoothly during the drain. Steady state: volume and radius-of-gyration
+//! drift below the tolerance over the window (physics.md 0.6 item 8; a kinetic-energy test never
+//! passes), tested once the drain has ended and `state-min-time` has passed.
+
+use crate::model::inflation::{self, InflationConfig, Outcome, Phase, Sample, Status, Summary};
+use crate::model::measure::{self, Shape, wrinkling::Wrinkling};
+use crate::model::monitors;
+use crate::model::params::{DryingProtocol, FreshMass};
+use crate::model::steady::{SteadyTest, WindowSample};
+use crate::model::system::System;
+use serde::Serialize;
+use std::time::Instant;
+
+#[derive(Clone, Debug)]
+pub struct DryingConfig {
+    /// Dryness states after the fresh one, decreasing.
+    pub states: Vec<f64>,
+    pub protocol: DryingProtocol,
+    pub fresh_mass: FreshMass,
+    /// Fluid mass of each cell at t = 0 [kg] (for `fresh-mass = initial`).
+    pub initial_mass: Vec<f64>,
+    /// P_T0 [Pa].
+    pub turgor0: f64,
+    pub min_time: f64,
+    pub max_time: f64,
+    pub cavitation_volume_ratio: f64,
+    pub cavitation_min_neighbours: usize,
+}
+
+/// One cell at one dryness state.
+#[derive(Clone, Debug, Serialize)]
+pub struct CellState {
+    pub cell: usize,
+    /// Achieved X/X0 = M / M_fresh (window mean of M).
+    pub x_over_x0: f64,
+    pub summary: Summary,
+    pub shape: Shape,
+    pub wrinkling: Wrinkling,
+    /// Window minimum of the fluid/wall volume ratio, the neighbour count and the nearest
+    /// fluid-fluid distance [m].
+    pub fluid_volume_ratio: f64,
+    pub min_neighbours: usize,
+    pub min_fluid_distance_m: f64,
+    /// Whether a cavitation indicator crossed its threshold in the window.
+    pub cavitated: bool,
+    /// Mass that crossed this cell's wall since t = 0 [kg] (M = M(0) + transferred).
+    pub transferred_mass_kg: f64,
+}
+
+/// One dryness state, measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct StateOutcome {
+    pub index: usize,
+    /// Target X/X0.
+    pub x_target: f64,
+    /// P_T(X) and pi(X) [Pa].
+    pub turgor_target_pa: f64,
+    pub osmotic_pa: f64,
+    pub cells: Vec<CellState>,
+    pub steady: bool,
+    /// Time from the start of the state (drain included) to steady state [s].
+    pub time_to_steady_s: Option<f64>,
+    /// Simulated time at the measurement [s].
+    pub t_s: f64,
+    /// Wall-clock time of the run when this state was measured [s].
+    pub wall_seconds: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct DryingOutcome {
+    pub inflation: Outcome,
+    /// The fresh state (index 0) and each dryness state reached, in order.
+    pub states: Vec<StateOutcome>,
+    pub status: Status,
+}
+
+/// Measures every cell over the samples of a steady window.
+fn measure_state(
+    sys: &System,
+    cfg: &InflationConfig,
+    dry: &DryingConfig,
+    window: &[Sample],
+    fresh: &[f64],
+) -> Vec<CellState> {
+    let s = &sys.state;
+    let t = &sys.topo;
+    (0..s.cells.len())
+        .map(|c| {
+            let w: Vec<Sample> = window.iter().filter(|x| x.cell == c).cloned().collect();
+            let summary = inflation::summarise(&w);
+            let tris = &t.triangles[t.cell_triangles[c].clone()];
+            let range = s.cells[c].wall.clone();
+            let in_cell = |i: u32| range.contains(&(i as usize));
+            let (dihedrals, phi0): (Vec<[u32; 4]>, Vec<f64>) = t
+                .dihedrals
+                .iter()
+                .zip(&t.phi0)
+                .filter(|(d, _)| in_cell(d[1]))
+                .map(|(d, p)| (*d, *p))
+                .unzip();
+            let bonds: Vec<[u32; 2]> = t.bonds.iter().filter(|b| in_cell(b[0])).copied().collect();
+            let min = |f: &dyn Fn(&Sample) -> f64| w.iter().map(f).fold(f64::INFINITY, f64::min);
+            let fluid_volume_ratio = min(&|x| x.fluid_volume_ratio);
+            let min_neighbours = w.iter().map(|x| x.min_neighbours).min().unwrap_or(0);
+            CellState {
+                cell: c,
+                x_over_x0: summary.fluid_mass_kg / fresh[c],
+                shape: measure::shape(&s.wall.x, tris, cfg.silhouette_pixels),
+                wrinkling: measure::wrinkling::wrinkling(
+                    &s.wall.x, range, tris, &dihedrals, &phi0, &bonds,
+                ),
+                fluid_volume_ratio,
+                min_neighbours,
+                min_fluid_distance_m: min(&|x| x.min_fluid_distance_m),
+                cavitated: fluid_volume_ratio < dry.cavitation_volume_ratio
+                    || min_neighbours < dry.cavitation_min_neighbours,
+                transferred_mass_kg: sys.flux[c].transferred,
+                summary,
+            }
+        })
+        .collect()
+}
+
+/// The samples of the last `window` seconds of `history` (the last sample if none).
+fn last_window(history: &[Sample], window: f64, t_end: f64) -> Vec<Sample> {
+    let w: Vec<Sample> = history
+        .iter()
+        .filter(|s| t_end - s.t_s <= window * (1.0 + 1e-9))
+        .cloned()
+        .collect();
+    if w.is_empty() {
+        history.last().cloned().into_iter().collect()
+    } else {
+        w
+    }
+}
+
+/// Inflates, then dries through every state. `observe` sees every sample (with its state index)
+/// and returns `false` to stop the run.
+pub fn run(
+    sys: &mut System,
+    cfg: &InflationConfig,
+    dry: &DryingConfig,
+    observe: &mut dyn FnMut(&Sample, &System) -> bool,
+) -> DryingOutcome {
+    let clock = Instant::now();
+    let n_cells = sys.state.cells.len();
+    let mut fresh_window = Vec::new();
+    let infl = inflation::run(sys, cfg, &mut |smp, sys| {
+        fresh_window.push(smp.clone());
+        observe(smp, sys)
+    });
+    let mut out = DryingOutcome {
+        status: infl.status.clone(),
+        inflation: infl,
+        states: Vec::new(),
+    };
+    if !matches!(out.status, Status::Done) {
+        return out;
+    }
+    let fresh: Vec<f64> = match dry.fresh_mass {
+        FreshMass::Inflated => out
+            .inflation
+            .cells
+            .iter()
+            .map(|c| c.fluid_mass_kg)
+            .collect(),
+        FreshMass::Initial => dry.initial_mass.clone(),
+    };
+    let t_end = sys.state.t;
+    let w0 = last_window(&fresh_window, cfg.window, t_end);
+    drop(fresh_window);
+    let fresh_x = |sys: &System| -> f64 {
+        (0..n_cells)
+            .map(|c| sys.state.fluid_mass(c) / fresh[c])
+            .sum::<f64>()
+            / n_cells as f64
+    };
+    sys.x_over_x0 = fresh_x(sys).min(1.0);
+    out.states.push(StateOutcome {
+        index: 0,
+        x_target: 1.0,
+        turgor_target_pa: dry.turgor0,
+        osmotic_pa: sys.flux.first().map_or(dry.turgor0, |f| f.osmotic),
+        cells: measure_state(sys, cfg, dry, &w0, &fresh),
+        steady: out.inflation.steady,
+        time_to_steady_s: out.inflation.time_to_steady_s,
+        t_s: sys.state.t,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    });
+    for (k, &x_target) in dry.states.iter().enumerate() {
+        let index = k + 1;
+        let turgor = dry.turgor0 * x_target;
+        for (c, f) in sys.flux.iter_mut().enumerate() {
+            match dry.protocol {
+                DryingProtocol::PrescribedMass => {
+                    f.on = false;
+                    f.drain_to = Some(fresh[c] * x_target);
+                }
+                DryingProtocol::Osmotic => {
+                    f.on = true;
+                    f.osmotic = turgor;
+                }
+            }
+        }
+        let osmotic = dry.protocol == DryingProtocol::Osmotic;
+        let mut tests: Vec<SteadyTest> = (0..n_cells)
+            .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
+            .collect();
+        let mut history: Vec<Sample> = Vec::new();
+        let start_t = sys.state.t;
+        let start_step = sys.state.step;
+        let mut drain_end: Option<f64> = None;
+        let (mut steady, mut time_to_steady) = (false, None);
+        loop {
+            let draining = sys.flux.iter().any(|f| f.drain_to.is_some());
+            if !draining && drain_end.is_none() {
+                drain_end = Some(sys.state.t);
+                tests.iter_mut().for_each(SteadyTest::clear);
+            }
+            let steps_done = sys.state.step - start_step;
+            if steps_done.is_multiple_of(cfg.monitor_every as u64)
+                && let Some(bad) = monitors::check(&sys.state, &sys.topo, &sys.nb, &cfg.thresholds)
+            {
+                out.status = Status::Unstable {
+                    monitor: bad.monitor.to_string(),
+                    detail: format!("{} (dryness state {index}, X/X0 {x_target})", bad.detail),
+                    step: sys.state.step,
+                    t_s: sys.state.t,
+                };
+                return out;
+            }
+            if steps_done.is_multiple_of(cfg.sample_every as u64) {
+                let phase = if draining { Phase::Drain } else { Phase::Dry };
+                let mut all_steady = !draining;
+                let mut stop = false;
+                for (c, test) in tests.iter_mut().enumerate() {
+                    let mut smp = inflation::sample(sys, c, phase, cfg);
+                    smp.state = index;
+                    test.push(WindowSample {
+                        t: smp.t_s,
+                        volume: smp.volume_m3,
+                        rg: smp.wall_rg_m,
+                        pressure: smp.mean_pressure_pa,
+                    });
+                    all_steady &= test.steady(osmotic.then_some(turgor));
+                    stop |= !observe(&smp, sys);
+                    history.push(smp);
+                }
+                if stop {
+                    out.status = Status::Stopped {
+                        reason: "stopped by the caller".into(),
+                        step: sys.state.step,
+                        t_s: sys.state.t,
+                    };
+                    return out;
+                }
+                let since_drain = drain_end.map_or(0.0, |t| sys.state.t - t);
+                if all_steady && since_drain >= dry.min_time {
+                    steady = true;
+                    time_to_steady = Some(sys.state.t - start_t);
+                    break;
+                }
+                if sys.state.t - start_t >= dry.max_time {
+                    break;
+                }
+            }
+            sys.step();
+            sys.x_over_x0 = fresh_x(sys).min(1.0);
+        }
+        for f in &mut sys.flux {
+            f.drain_to = None;
+        }
+        let w = last_window(&history, cfg.window, sys.state.t);
+        out.states.push(StateOutcome {
+            index,
+            x_target,
+            turgor_target_pa: turgor,
+            osmotic_pa: if osmotic { turgor } else { f64::NAN },
+            cells: measure_state(sys, cfg, dry, &w, &fresh),
+            steady,
+            time_to_steady_s: time_to_steady,
+            t_s: sys.state.t,
+            wall_seconds: clock.elapsed().as_secs_f64(),
+        });
+    }
+    out
+}
