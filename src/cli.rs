@@ -30,6 +30,11 @@ pub enum Verb {
     Query(QueryArgs),
     /// Rebuild reports/<experiment>/ (README.md and SVG plots) from the outputs and data/.
     Report(ReportArgs),
+    /// Submit the runs that are not done to Slurm as job arrays, then a report job after them.
+    Submit(SubmitArgs),
+    /// One task of a submitted array (what the batch scripts of `harness submit` run).
+    #[command(hide = true)]
+    SlurmTask(SlurmTaskArgs),
     /// Benchmark scenes: time steps and report throughput.
     Bench(BenchArgs),
     /// List every model parameter with its unit, default and meaning.
@@ -129,6 +134,73 @@ pub struct RunArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SubmitArgs {
+    /// The experiment manifest (TOML).
+    pub manifest: std::path::PathBuf,
+    /// Submit to Slurm (the one scheduler the harness drives; required).
+    #[arg(long, required = true)]
+    pub slurm: bool,
+    /// Folder the runs of experiments are written under (the tasks write there).
+    #[arg(long, default_value = "runs")]
+    pub out: std::path::PathBuf,
+    /// Folder the report job writes reports/<name>/ under.
+    #[arg(long, default_value = "reports")]
+    pub reports: std::path::PathBuf,
+    /// Reference data folder of the report job.
+    #[arg(long, default_value = "data")]
+    pub data: std::path::PathBuf,
+    /// Partition (or comma-separated partitions) to submit to: #SBATCH --partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit of each task and of the report job: #SBATCH --time (MIN, MIN:SEC, H:MIN:SEC,
+    /// D-H, D-H:MIN or D-H:MIN:SEC).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs of each task: #SBATCH --cpus-per-task; a run uses that many threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub cpus_per_task: u32,
+    /// Memory of each task: #SBATCH --mem (e.g. 4000, 4000M, 4G).
+    #[arg(long)]
+    pub mem: Option<String>,
+    /// Account to charge: #SBATCH --account.
+    #[arg(long)]
+    pub account: Option<String>,
+    /// An extra directive written as `#SBATCH LINE` in every script, e.g. --sbatch=--qos=short
+    /// (repeat for several).
+    #[arg(long = "sbatch", value_name = "LINE", allow_hyphen_values = true)]
+    pub sbatch: Vec<String>,
+    /// At most K tasks at once (--array=...%K); when the grid needs several arrays, each
+    /// starts after the one before it ended, so K holds for the whole grid.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_parallel: Option<u32>,
+    /// Most tasks in one array [default: MaxArraySize from `scontrol show config`]; a larger
+    /// grid goes out as several arrays.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_array_size: Option<u64>,
+    /// The harness executable the batch scripts call [default: this one].
+    #[arg(long, value_name = "PATH")]
+    pub harness: Option<std::path::PathBuf>,
+    /// Also submit the runs recorded as unstable, failed or stopped.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Print the index and the batch scripts; write nothing and submit nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SlurmTaskArgs {
+    /// The submission folder (runs/<experiment>/slurm/<n>).
+    pub submission: std::path::PathBuf,
+    /// Which array of the submission.
+    #[arg(long)]
+    pub array: usize,
+    /// The task index within the array [default: $SLURM_ARRAY_TASK_ID].
+    #[arg(long)]
+    pub task: Option<usize>,
 }
 
 #[derive(Args, Debug)]

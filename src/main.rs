@@ -4,7 +4,7 @@
 use cellsph::bench;
 use cellsph::cli::{
     BenchScene, Cli, ExpandArgs, QueryArgs, QueryFormat, ReportArgs, RunArgs, SimulateArgs,
-    SummaryFormat, Verb,
+    SlurmTaskArgs, SubmitArgs, SummaryFormat, Verb,
 };
 use cellsph::manifest::{self, Experiment, Recording, RunSpec};
 use cellsph::model::params::Params;
@@ -147,8 +147,43 @@ fn status(args: ExpandArgs) -> ExitCode {
         ));
     }
     text.push_str(&lines);
+    if let Some(slurm) = cellsph::slurm::status::section(&exp, &args.out) {
+        text.push_str(&slurm);
+    }
     emit(&text);
     ExitCode::SUCCESS
+}
+
+fn slurm_error(e: cellsph::slurm::Error) -> ExitCode {
+    match e {
+        cellsph::slurm::Error::BadInput(errs) => bad_input(&errs),
+        cellsph::slurm::Error::Failed(msg) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn submit(args: SubmitArgs) -> ExitCode {
+    let exp = match load(&args.manifest) {
+        Ok(e) => e,
+        Err(c) => return c,
+    };
+    match cellsph::slurm::submit::submit(&exp, &args) {
+        Ok(text) => {
+            emit(&text);
+            ExitCode::SUCCESS
+        }
+        Err(e) => slurm_error(e),
+    }
+}
+
+fn slurm_task(args: SlurmTaskArgs) -> ExitCode {
+    match cellsph::slurm::task::run_task(&args) {
+        Ok(runner::execute::RunStatus::Done) => ExitCode::SUCCESS,
+        Ok(_) => ExitCode::from(1),
+        Err(e) => slurm_error(e),
+    }
 }
 
 fn simulate(args: SimulateArgs) -> ExitCode {
@@ -321,6 +356,8 @@ fn main() -> ExitCode {
         Verb::Simulate(a) => simulate(a),
         Verb::Query(a) => query(a),
         Verb::Report(a) => report(a),
+        Verb::Submit(a) => submit(a),
+        Verb::SlurmTask(a) => slurm_task(a),
         Verb::Schema => {
             use cellsph::record::schemas::{FRAME_FIELDS, FRAMES, PLAN, SERIES, STATES, markdown};
             let mut text = String::new();

@@ -1,0 +1,85 @@
+//! `harness slurm-task SUBMISSION --array K`: what one array task runs. It finds its run in the
+//! frozen index by `SLURM_ARRAY_TASK_ID`, loads the frozen manifest copy, and simulates that one
+//! run with `SLURM_CPUS_PER_TASK` threads, recorded exactly as `harness run` records it.
+
+use super::Error;
+use super::submission::{self, MANIFEST};
+use crate::cli::SlurmTaskArgs;
+use crate::manifest;
+use crate::record::{self, provenance};
+use crate::runner::execute::{self, Context, RunStatus};
+use crate::runner::plan::{self, RunState};
+use std::path::{Path, PathBuf};
+
+fn env_number(key: &str) -> Option<usize> {
+    std::env::var(key).ok()?.trim().parse().ok()
+}
+
+/// Runs the task's run; how it ended (an already done run is `Done` and is not simulated again).
+pub fn run_task(args: &SlurmTaskArgs) -> Result<RunStatus, Error> {
+    let bad = |m: String| Error::BadInput(vec![m]);
+    let dir = &args.submission;
+    let index = submission::read_index(dir).map_err(bad)?;
+    let task = args
+        .task
+        .or_else(|| env_number("SLURM_ARRAY_TASK_ID"))
+        .ok_or_else(|| bad("no --task and no SLURM_ARRAY_TASK_ID: which task is this?".into()))?;
+    let entry = index
+        .arrays
+        .get(args.array)
+        .and_then(|a| a.get(task))
+        .ok_or_else(|| {
+            bad(format!(
+                "{}: no task {task} in array {} (the index has {} arrays)",
+                dir.join(submission::INDEX).display(),
+                args.array,
+                index.arrays.len()
+            ))
+        })?;
+    let exp = manifest::load(&dir.join(MANIFEST))
+        .map_err(|diags| Error::BadInput(diags.iter().map(|d| d.to_string()).collect()))?;
+    let spec = exp
+        .runs
+        .iter()
+        .find(|r| r.id == entry.run_id)
+        .ok_or_else(|| {
+            Error::Failed(format!(
+                "run {} of the index is not in the plan of {}",
+                entry.run_id,
+                dir.join(MANIFEST).display()
+            ))
+        })?;
+    let out = PathBuf::from(&index.out);
+    let head = format!("{} {}", spec.id, spec.label);
+    match plan::run_state(&record::run_dir(&out, &exp.name, &spec.id)) {
+        RunState::Done => {
+            println!("{head}: already done, not simulated again");
+            return Ok(RunStatus::Done);
+        }
+        RunState::Running(pid) => {
+            return Err(Error::Failed(format!(
+                "{head}: process {pid} on this host is simulating it"
+            )));
+        }
+        _ => {}
+    }
+    let threads = env_number("SLURM_CPUS_PER_TASK").unwrap_or(1).max(1);
+    println!(
+        "{head}: simulating on {} with {threads} threads",
+        provenance::host()
+    );
+    let ctx = Context {
+        experiment: &exp.name,
+        manifest: Path::new(&index.manifest),
+        out: &out,
+        threads,
+        jobs: 1,
+    };
+    let e = execute::execute(&ctx, spec, &|_| {});
+    println!(
+        "{head}: {}{}",
+        e.status.name(),
+        e.reason.map(|r| format!(" ({r})")).unwrap_or_default()
+    );
+    Ok(e.status)
+}
