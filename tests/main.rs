@@ -9,4 +9,5 @@ mod harness;
 mod inflation;
 mod manifest;
 mod monitors;
+mod slurm;
 mod wall;

@@ -1,0 +1,896 @@
+//! `harness submit --slurm`: the scripts it writes (checked with a stand-in `sbatch` and run by a
+//! shell, on any machine), and on a real Slurm cluster the promises of the issue: a throttled
+//! quickstart array gives the numbers of a local run, a cancelled array is completed by the next
+//! submit without redoing a done run, a grid larger than MaxArraySize goes out as several arrays,
+//! and shell metacharacters in paths and labels are never executed.
+//!
+//! The cluster tests need `sbatch` on the PATH and a cluster named `ci` (the one `.ci/slurm-up.sh`
+//! starts; set CELLSPH_SLURM_TESTS=1 to run them on another): otherwise they say they skipped and
+//! pass. They share the cluster, so they take turns (`CLUSTER`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+const TINY: &str = r#"
+name = "tiny"
+[base.params]
+n-wall = 200
+n-fluid = 250
+smoothing-length = "13 um"
+lj-resolution-scaling = true
+relax-time = "1 us"
+max-time = "2 us"
+min-time = "1 us"
+"#;
+
+/// Twelve runs of about a second each.
+fn twelve_runs() -> String {
+    let relax: Vec<String> = (0..12)
+        .map(|i| format!("\"{} us\"", 1.0 + 0.05 * i as f64))
+        .collect();
+    format!(
+        "{TINY}[grid.product]\nrelax-time = [{}]\n",
+        relax.join(", ")
+    )
+}
+
+/// Ablation names (and so labels) a shell would execute if they reached it unquoted; each
+/// would create a file named CANARY_... in the shell's working directory.
+const HOSTILE: &str = r#"
+[grid.ablations]
+"$(touch CANARY_1)" = []
+"x'; touch CANARY_2; echo '" = ["contraction"]
+"a \"b\" `touch CANARY_3` ; c" = ["bending"]
+"#;
+
+/// A description of the same kind (it goes first: top-level keys precede the tables).
+const HOSTILE_DESCRIPTION: &str = "description = \"`touch CANARY_desc` $(touch CANARY_desc2)\"\n";
+
+fn hostile_manifest() -> String {
+    format!("{HOSTILE_DESCRIPTION}{TINY}{HOSTILE}")
+}
+
+/// A folder whose name has quotes, `$(...)`, `;` and spaces.
+const HOSTILE_DIR: &str = "it's a \"dir\" $(touch CANARY_dir); x";
+/// A manifest file name of the same kind.
+const HOSTILE_FILE: &str = "m $(touch CANARY_file) 'q';.toml";
+
+fn harness() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn ok(out: &Output, what: &str) -> String {
+    assert!(
+        out.status.success(),
+        "{what}: {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    text(&out.stdout)
+}
+
+/// Says on the terminal (past the test harness's capture) that a test did not run.
+fn skip(why: &str) {
+    let test = std::thread::current()
+        .name()
+        .unwrap_or("a test")
+        .to_string();
+    let _ = writeln!(std::io::stderr(), "skipped {test}: {why}");
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    let t = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&t).unwrap()
+}
+
+fn run_dirs(exp_dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(exp_dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("run_id=")
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn status_of(run_dir: &Path) -> Option<String> {
+    let t = std::fs::read_to_string(run_dir.join("run.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&t).ok()?;
+    v["status"].as_str().map(str::to_string)
+}
+
+fn canaries(dirs: &[&Path]) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for d in dirs {
+        for e in std::fs::read_dir(d).into_iter().flatten().flatten() {
+            if e.file_name().to_string_lossy().starts_with("CANARY") {
+                found.push(e.path());
+            }
+        }
+    }
+    found
+}
+
+// ---------------------------------------------------------------- no cluster needed ----
+
+#[test]
+fn submit_refuses_bad_flags_bad_names_and_unreadable_manifests_with_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    std::fs::write(&m, TINY).unwrap();
+    let out = dir.path().join("runs");
+    let submit = |extra: &[&str]| {
+        harness()
+            .arg("submit")
+            .arg(&m)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let no_slurm = submit(&["--dry-run"]);
+    assert_eq!(no_slurm.status.code(), Some(2));
+    assert!(text(&no_slurm.stderr).contains("--slurm"));
+    for (flags, names) in [
+        (&["--time", "1h"][..], "--time"),
+        (&["--partition", "a b"], "--partition"),
+        (&["--mem", "4GB"], "--mem"),
+        (&["--account", "$(x)"], "--account"),
+        (&["--sbatch", "--qos=x\necho hi"], "--sbatch"),
+        (&["--max-parallel", "0"], "--max-parallel"),
+        (&["--cpus-per-task", "0"], "--cpus-per-task"),
+    ] {
+        let r = submit(&[&["--slurm", "--dry-run"], flags].concat());
+        assert_eq!(r.status.code(), Some(2), "{flags:?}");
+        assert!(
+            text(&r.stderr).contains(names),
+            "{flags:?}: {}",
+            text(&r.stderr)
+        );
+    }
+    // every problem at once
+    let many = submit(&["--slurm", "--dry-run", "--time", "x", "--mem", "y"]);
+    assert!(text(&many.stderr).contains("--time") && text(&many.stderr).contains("--mem"));
+    let missing = harness()
+        .args(["submit", "--slurm", "--dry-run", "/nonexistent/m.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(text(&missing.stderr).contains("/nonexistent/m.toml"));
+    // an experiment name names a folder: metacharacters are refused before anything is written
+    std::fs::write(
+        &m,
+        TINY.replace("name = \"tiny\"", "name = \"x; $(touch CANARY)\""),
+    )
+    .unwrap();
+    let bad_name = submit(&["--slurm", "--dry-run"]);
+    assert_eq!(bad_name.status.code(), Some(2));
+    assert!(
+        text(&bad_name.stderr).contains("`name`"),
+        "{}",
+        text(&bad_name.stderr)
+    );
+    assert!(!out.exists());
+    assert!(canaries(&[dir.path()]).is_empty());
+}
+
+#[test]
+fn dry_run_prints_split_throttled_scripts_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    std::fs::write(&m, twelve_runs()).unwrap();
+    let out = dir.path().join("runs");
+    let r = harness()
+        .arg("submit")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .args([
+            "--slurm",
+            "--dry-run",
+            "--max-array-size",
+            "5",
+            "--max-parallel",
+            "3",
+        ])
+        .args([
+            "--cpus-per-task",
+            "2",
+            "--time",
+            "0:30:00",
+            "--partition",
+            "short",
+        ])
+        .args(["--sbatch=--qos=low", "--harness", "/opt/cellsph/harness"])
+        .output()
+        .unwrap();
+    let s = ok(&r, "submit --dry-run");
+    assert!(s.contains("12 runs as 3 arrays"), "{s}");
+    for needle in [
+        "#### array-0.sbatch",
+        "#### array-1.sbatch",
+        "#### array-2.sbatch",
+        "#### report.sbatch",
+        "#SBATCH --array=0-4%3\n",
+        "#SBATCH --array=0-1%3\n",
+        "#SBATCH --cpus-per-task=2\n",
+        "#SBATCH --time=0:30:00\n",
+        "#SBATCH --partition=short\n",
+        "#SBATCH --qos=low\n",
+        "exec '/opt/cellsph/harness' slurm-task ",
+        "'--dependency=afterany:<job of array 0>' array-1.sbatch",
+        "'--dependency=afterany:<job of array 0>:<job of array 1>:<job of array 2>' report.sbatch",
+    ] {
+        assert!(s.contains(needle), "no {needle:?} in\n{s}");
+    }
+    assert!(!s.contains("array-3.sbatch"));
+    assert_eq!(
+        s.matches("#   ").count(),
+        12,
+        "the index lists every run once"
+    );
+    assert!(!out.exists(), "--dry-run wrote {}", out.display());
+}
+
+#[test]
+fn submit_without_sbatch_on_the_path_says_so_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    std::fs::write(&m, TINY).unwrap();
+    let r = harness()
+        .arg("submit")
+        .arg(&m)
+        .arg("--out")
+        .arg(dir.path().join("runs"))
+        .arg("--slurm")
+        .env("PATH", dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(
+        text(&r.stderr).contains("sbatch is not on the PATH"),
+        "{}",
+        text(&r.stderr)
+    );
+    assert!(!dir.path().join("runs").exists());
+}
+
+/// A stand-in `sbatch` (records its working directory and arguments, prints job ids from 1001)
+/// and an `squeue` that knows no jobs, in a folder to put first on the PATH.
+fn fake_slurm(dir: &Path) -> (PathBuf, PathBuf) {
+    let bin = dir.join("fake-bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let log = dir.join("sbatch.log");
+    let sbatch = "#!/bin/sh\nprintf '%s|%s\\n' \"$PWD\" \"$*\" >> \"$FAKE_SBATCH_LOG\"\necho $(( $(wc -l < \"$FAKE_SBATCH_LOG\") + 1000 ))\n";
+    for (name, body) in [("sbatch", sbatch), ("squeue", "#!/bin/sh\nexit 0\n")] {
+        let p = bin.join(name);
+        std::fs::write(&p, body).unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    (bin, log)
+}
+
+#[test]
+fn scripts_run_by_a_shell_simulate_their_runs_and_execute_no_manifest_string() {
+    let tmp = tempfile::tempdir().unwrap();
+    let work = tmp.path().join(HOSTILE_DIR);
+    std::fs::create_dir_all(&work).unwrap();
+    std::fs::write(work.join(HOSTILE_FILE), hostile_manifest()).unwrap();
+    let (bin, log) = fake_slurm(tmp.path());
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let submit = || {
+        harness()
+            .current_dir(&work)
+            .args([
+                "submit",
+                HOSTILE_FILE,
+                "--slurm",
+                "--max-array-size",
+                "2",
+                "--max-parallel",
+                "1",
+            ])
+            .env("PATH", &path)
+            .env("FAKE_SBATCH_LOG", &log)
+            .output()
+            .unwrap()
+    };
+    let s = ok(&submit(), "submit with the stand-in sbatch");
+    assert!(s.contains("3 runs as 2 arrays"), "{s}");
+    let sub = work.join("runs/tiny/slurm/1");
+    let jobs = json(&sub.join("jobs.json"));
+    assert_eq!(jobs["arrays"], serde_json::json!(["1001", "1002"]));
+    assert_eq!(jobs["report"], "1003");
+    // sbatch ran in the submission folder, each array after the one before, the report after all
+    let calls: Vec<String> = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    assert_eq!(calls.len(), 3);
+    let sub_s = sub.to_string_lossy().into_owned();
+    for c in &calls {
+        assert!(c.starts_with(&format!("{sub_s}|--parsable ")), "{c}");
+    }
+    assert!(
+        calls[1].contains("--dependency=afterany:1001 "),
+        "{}",
+        calls[1]
+    );
+    assert!(
+        calls[2].contains("--dependency=afterany:1001:1002 "),
+        "{}",
+        calls[2]
+    );
+    // no manifest string in any script
+    for name in ["array-0.sbatch", "array-1.sbatch", "report.sbatch"] {
+        let script = std::fs::read_to_string(sub.join(name)).unwrap();
+        assert!(
+            !script.contains("CANARY_1") && !script.contains("CANARY_2"),
+            "{script}"
+        );
+    }
+    // run every task as Slurm would (bash, in the submission folder, with its task id)
+    let index = json(&sub.join("index.json"));
+    for (k, array) in index["arrays"].as_array().unwrap().iter().enumerate() {
+        for i in 0..array.as_array().unwrap().len() {
+            let r = Command::new("bash")
+                .arg(sub.join(format!("array-{k}.sbatch")))
+                .current_dir(&sub)
+                .env("SLURM_ARRAY_TASK_ID", i.to_string())
+                .env("SLURM_CPUS_PER_TASK", "1")
+                .output()
+                .unwrap();
+            ok(&r, &format!("array {k} task {i}"));
+        }
+    }
+    let r = Command::new("bash")
+        .arg(sub.join("report.sbatch"))
+        .current_dir(&sub)
+        .output()
+        .unwrap();
+    ok(&r, "the report script");
+    assert!(work.join("reports/tiny/README.md").exists());
+    let mut labels = Vec::new();
+    for d in run_dirs(&work.join("runs/tiny")) {
+        let rec = json(&d.join("run.json"));
+        assert_eq!(rec["status"], "done", "{}", d.display());
+        assert_eq!(rec["manifest"], HOSTILE_FILE);
+        assert_eq!(rec["threads"], 1);
+        labels.push(rec["ablation"].as_str().unwrap().to_string());
+    }
+    labels.sort();
+    assert_eq!(
+        labels,
+        [
+            "$(touch CANARY_1)",
+            "a \"b\" `touch CANARY_3` ; c",
+            "x'; touch CANARY_2; echo '"
+        ]
+    );
+    assert!(canaries(&[tmp.path(), &work, &sub, &repo()]).is_empty());
+    // a task of a done run does not simulate it again; the next submit has nothing to do
+    let again = Command::new("bash")
+        .arg(sub.join("array-0.sbatch"))
+        .current_dir(&sub)
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .output()
+        .unwrap();
+    assert!(ok(&again, "a task of a done run").contains("already done"));
+    assert!(ok(&submit(), "submit again").contains("nothing to submit"));
+    assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 3);
+}
+
+// ----------------------------------------------------------------- the real cluster ----
+
+static CLUSTER: Mutex<()> = Mutex::new(());
+
+fn on_path(cmd: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(cmd).is_file()))
+}
+
+fn scontrol_config() -> String {
+    let out = Command::new("scontrol")
+        .args(["show", "config"])
+        .output()
+        .unwrap();
+    text(&out.stdout)
+}
+
+fn config_value(key: &str) -> Option<String> {
+    scontrol_config().lines().find_map(|l| {
+        let (k, v) = l.split_once('=')?;
+        (k.trim() == key).then(|| v.trim().to_string())
+    })
+}
+
+/// The cluster, for one test at a time; `None` (and a message) when there is none to use.
+fn cluster() -> Option<MutexGuard<'static, ()>> {
+    if !on_path("sbatch") {
+        skip("sbatch is not on the PATH: no Slurm cluster to test against");
+        return None;
+    }
+    let name = config_value("ClusterName").unwrap_or_default();
+    if name != "ci" && std::env::var("CELLSPH_SLURM_TESTS").as_deref() != Ok("1") {
+        skip(&format!(
+            "cluster {name:?} is not the CI cluster `ci` (set CELLSPH_SLURM_TESTS=1 to submit test jobs to it)"
+        ));
+        return None;
+    }
+    Some(CLUSTER.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
+/// Waits until none of `jobs` is pending or running (a ceiling, not a timing: a stuck cluster
+/// fails the test instead of hanging CI).
+fn wait_for(jobs: &[String]) {
+    let t0 = Instant::now();
+    loop {
+        let out = Command::new("squeue")
+            .args(["--noheader", "--format=%i"])
+            .arg(format!("--jobs={}", jobs.join(",")))
+            .output()
+            .unwrap();
+        if text(&out.stdout).trim().is_empty() {
+            return;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(900),
+            "jobs {jobs:?} still queued after 15 min"
+        );
+        std::thread::sleep(Duration::from_millis(250));
+    }
+}
+
+fn submission_jobs(sub: &Path) -> Vec<String> {
+    let j = json(&sub.join("jobs.json"));
+    let mut ids: Vec<String> = j["arrays"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    ids.extend(j["report"].as_str().map(String::from));
+    ids
+}
+
+/// `Key=value` of every record `scontrol show job -o ID` prints (one per array task).
+fn job_records(id: &str, key: &str) -> Vec<String> {
+    let out = Command::new("scontrol")
+        .args(["show", "job", "-o", id])
+        .output()
+        .unwrap();
+    text(&out.stdout)
+        .lines()
+        .filter_map(|l| {
+            l.split_whitespace()
+                .find_map(|w| w.strip_prefix(&format!("{key}=")).map(String::from))
+        })
+        .collect()
+}
+
+fn submit_in(cwd: &Path, manifest: &str, out: &Path, extra: &[&str]) -> String {
+    let r = harness()
+        .current_dir(cwd)
+        .args(["submit", manifest, "--slurm", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    ok(&r, "harness submit")
+}
+
+#[test]
+fn slurm_quickstart_as_a_throttled_array_gives_the_outputs_of_a_local_run() {
+    let Some(_cluster) = cluster() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let (local, remote) = (tmp.path().join("local"), tmp.path().join("slurm"));
+    // the local run goes on beside the array
+    let local_run = harness()
+        .current_dir(repo())
+        .args([
+            "run",
+            "experiments/quickstart.toml",
+            "--quiet",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&local)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let reports = tmp.path().join("reports");
+    let s = submit_in(
+        &repo(),
+        "experiments/quickstart.toml",
+        &remote,
+        &[
+            "--max-parallel",
+            "2",
+            "--reports",
+            reports.to_str().unwrap(),
+        ],
+    );
+    assert!(s.contains("4 runs as 1 array"), "{s}");
+    let sub = remote.join("quickstart/slurm/1");
+    let jobs = submission_jobs(&sub);
+    let (array, report) = (&jobs[0], &jobs[1]);
+    assert!(
+        job_records(array, "ArrayTaskThrottle")
+            .iter()
+            .all(|t| t == "2")
+    );
+    wait_for(&jobs);
+    ok(
+        &local_run.wait_with_output().unwrap(),
+        "the local harness run",
+    );
+
+    // every run done, through the harness, with the threads Slurm gave
+    let dirs = run_dirs(&remote.join("quickstart"));
+    assert_eq!(dirs.len(), 4);
+    for d in &dirs {
+        assert_eq!(status_of(d).as_deref(), Some("done"), "{}", d.display());
+    }
+    // the report job ran after every task ended
+    assert_eq!(job_records(report, "JobState"), ["COMPLETED"]);
+    let started = &job_records(report, "StartTime")[0];
+    let ends = job_records(array, "EndTime");
+    assert_eq!(ends.len(), 4);
+    assert!(
+        ends.iter().all(|e| e <= started),
+        "report started {started}, tasks ended {ends:?}"
+    );
+    assert!(reports.join("quickstart/README.md").exists());
+    // same run ids, same numbers as the local run
+    let names = |ds: &[PathBuf]| -> Vec<String> {
+        ds.iter()
+            .map(|d| d.file_name().unwrap().to_string_lossy().into_owned())
+            .collect()
+    };
+    let local_dirs = run_dirs(&local.join("quickstart"));
+    assert_eq!(names(&dirs), names(&local_dirs));
+    for (a, b) in dirs.iter().zip(&local_dirs) {
+        for f in ["series.parquet", "frames.parquet"] {
+            assert!(
+                std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+                "{} differs from the local run's",
+                a.join(f).display()
+            );
+        }
+        let (sa, sb) = (json(&a.join("run.json")), json(&b.join("run.json")));
+        for key in [
+            "mce_percent",
+            "mean_pressure_pa",
+            "fluid_mass_kg",
+            "volume_m3",
+            "area_m2",
+            "diameter_m",
+            "steps",
+        ] {
+            assert_eq!(
+                sa["summary"][key],
+                sb["summary"][key],
+                "{key} of {}",
+                a.display()
+            );
+        }
+        assert_eq!(sa["manifest"], sb["manifest"]);
+    }
+    // the scheduler's view beside the harness's, and nothing left to submit
+    let st = harness()
+        .current_dir(repo())
+        .args(["status", "experiments/quickstart.toml", "--out"])
+        .arg(&remote)
+        .output()
+        .unwrap();
+    let st = ok(&st, "harness status");
+    let slurm = st
+        .split("slurm: ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no slurm section in\n{st}"));
+    assert!(slurm.contains("4 runs submitted in 1 submission"), "{st}");
+    assert!(
+        slurm.contains(&format!("report job {report}: completed")),
+        "{st}"
+    );
+    assert!(slurm.contains("  done         4\n"), "{st}");
+    let again = submit_in(&repo(), "experiments/quickstart.toml", &remote, &[]);
+    assert!(
+        again.contains("nothing to submit") && again.contains("4 done"),
+        "{again}"
+    );
+}
+
+#[test]
+fn slurm_a_cancelled_array_is_completed_by_the_next_submit_without_redoing_done_runs() {
+    let Some(_cluster) = cluster() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    // six runs of a few seconds each, two at a time
+    let long = TINY
+        .replace("max-time = \"2 us\"", "max-time = \"20 us\"")
+        .replace("min-time = \"1 us\"", "min-time = \"20 us\"");
+    let m = format!(
+        "{long}[grid.product]\nrelax-time = [\"1 us\", \"1.1 us\", \"1.2 us\", \"1.3 us\", \"1.4 us\", \"1.5 us\"]\n"
+    );
+    std::fs::write(tmp.path().join("m.toml"), m).unwrap();
+    let out = tmp.path().join("runs");
+    submit_in(tmp.path(), "m.toml", &out, &["--max-parallel", "2"]);
+    let sub1 = out.join("tiny/slurm/1");
+    let jobs1 = submission_jobs(&sub1);
+    let exp = out.join("tiny");
+    // cancel once a run is done and another is being simulated
+    let t0 = Instant::now();
+    loop {
+        let dirs = if exp.exists() { run_dirs(&exp) } else { vec![] };
+        let done = dirs.iter().filter(|d| status_of(d).is_some()).count();
+        let going = dirs
+            .iter()
+            .filter(|d| status_of(d).is_none() && d.join("running.json").exists())
+            .count();
+        if done >= 1 && going >= 1 {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(600),
+            "the array never got going"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    ok(
+        &Command::new("scancel").arg(&jobs1[0]).output().unwrap(),
+        "scancel",
+    );
+    wait_for(&jobs1);
+
+    let mut done_before = Vec::new();
+    let mut not_done = 0;
+    for d in run_dirs(&exp) {
+        match status_of(&d) {
+            Some(s) => {
+                assert_eq!(s, "done");
+                done_before.push((d.clone(), std::fs::read(d.join("run.json")).unwrap()));
+            }
+            None => {
+                // a killed task leaves nothing that looks finished
+                not_done += 1;
+                for e in std::fs::read_dir(&d).unwrap() {
+                    let n = e.unwrap().file_name().to_string_lossy().into_owned();
+                    assert!(
+                        !n.ends_with(".parquet") && n != "run.json",
+                        "{}: {n}",
+                        d.display()
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        !done_before.is_empty() && done_before.len() < 6,
+        "{} done",
+        done_before.len()
+    );
+    let st = ok(
+        &harness()
+            .current_dir(tmp.path())
+            .args(["status", "m.toml", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap(),
+        "harness status",
+    );
+    assert!(st.contains("slurm cancelled"), "{st}");
+
+    // the next submit queues exactly the runs that are not done, and they all end done
+    let s = submit_in(tmp.path(), "m.toml", &out, &["--max-parallel", "2"]);
+    assert!(
+        s.contains(&format!("{} runs as 1 array", 6 - done_before.len())),
+        "{s}"
+    );
+    let sub2 = out.join("tiny/slurm/2");
+    let index = json(&sub2.join("index.json"));
+    let queued: Vec<&str> = index["arrays"][0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["run_id"].as_str().unwrap())
+        .collect();
+    for (d, _) in &done_before {
+        let id = d
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .trim_start_matches("run_id=")
+            .to_string();
+        assert!(!queued.contains(&id.as_str()), "done run {id} queued again");
+    }
+    assert!(not_done <= queued.len());
+    wait_for(&submission_jobs(&sub2));
+    let dirs = run_dirs(&exp);
+    assert_eq!(dirs.len(), 6);
+    for d in &dirs {
+        assert_eq!(status_of(d).as_deref(), Some("done"), "{}", d.display());
+    }
+    for (d, before) in &done_before {
+        assert!(
+            std::fs::read(d.join("run.json")).unwrap() == *before,
+            "{} was simulated again",
+            d.display()
+        );
+    }
+}
+
+/// Sets MaxArraySize in slurm.conf and restarts slurmctld (`scontrol reconfigure` does not apply
+/// it); dropping it puts the old file back and restarts again.
+struct MaxArraySize {
+    conf: PathBuf,
+    original: String,
+}
+
+fn restart_ctld() -> Result<(), String> {
+    let r = Command::new("bash")
+        .arg(repo().join(".ci/slurm-up.sh"))
+        .arg("restart-ctld")
+        .output()
+        .unwrap();
+    if r.status.success() {
+        Ok(())
+    } else {
+        Err(format!("{}{}", text(&r.stdout), text(&r.stderr)))
+    }
+}
+
+impl MaxArraySize {
+    fn set(n: usize) -> Result<MaxArraySize, String> {
+        let conf = PathBuf::from(
+            config_value("SLURM_CONF").ok_or("no SLURM_CONF in scontrol show config")?,
+        );
+        let original =
+            std::fs::read_to_string(&conf).map_err(|e| format!("{}: {e}", conf.display()))?;
+        let mut changed: Vec<String> = original
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("MaxArraySize"))
+            .map(String::from)
+            .collect();
+        changed.push(format!("MaxArraySize={n}"));
+        std::fs::write(&conf, changed.join("\n") + "\n")
+            .map_err(|e| format!("{}: {e}", conf.display()))?;
+        let guard = MaxArraySize { conf, original };
+        restart_ctld()?;
+        Ok(guard)
+    }
+}
+
+impl Drop for MaxArraySize {
+    fn drop(&mut self) {
+        std::fs::write(&self.conf, &self.original).unwrap();
+        if let Err(e) = restart_ctld() {
+            let _ = writeln!(
+                std::io::stderr(),
+                "could not restore {}: {e}",
+                self.conf.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn slurm_a_grid_larger_than_max_array_size_goes_out_as_several_arrays() {
+    let Some(_cluster) = cluster() else { return };
+    let limit = match MaxArraySize::set(5) {
+        Ok(g) => g,
+        Err(e) => return skip(&format!("cannot set MaxArraySize on this cluster: {e}")),
+    };
+    assert_eq!(config_value("MaxArraySize").as_deref(), Some("5"));
+    // the cluster itself now refuses one array of 12
+    let one = Command::new("sbatch")
+        .args([
+            "--test-only",
+            "--array=0-11",
+            "--output=/dev/null",
+            "--wrap=true",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        !one.status.success(),
+        "an array of 12 was accepted with MaxArraySize=5"
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("m.toml"), twelve_runs()).unwrap();
+    let out = tmp.path().join("runs");
+    let s = submit_in(tmp.path(), "m.toml", &out, &[]);
+    assert!(s.contains("12 runs as 3 arrays"), "{s}");
+    let sub = out.join("tiny/slurm/1");
+    let index = json(&sub.join("index.json"));
+    let sizes: Vec<usize> = index["arrays"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_array().unwrap().len())
+        .collect();
+    assert_eq!(sizes, [5, 5, 2]);
+    let jobs = submission_jobs(&sub);
+    assert_eq!(jobs.len(), 4);
+    wait_for(&jobs);
+    drop(limit);
+    let dirs = run_dirs(&out.join("tiny"));
+    assert_eq!(dirs.len(), 12);
+    for d in &dirs {
+        assert_eq!(status_of(d).as_deref(), Some("done"), "{}", d.display());
+    }
+    for id in &jobs[..3] {
+        assert!(
+            job_records(id, "JobState").iter().all(|s| s == "COMPLETED"),
+            "array {id}"
+        );
+    }
+}
+
+#[test]
+fn slurm_shell_metacharacters_in_paths_and_labels_submit_and_run_without_executing() {
+    let Some(_cluster) = cluster() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let work = tmp.path().join(HOSTILE_DIR);
+    std::fs::create_dir_all(&work).unwrap();
+    std::fs::write(work.join(HOSTILE_FILE), hostile_manifest()).unwrap();
+    let out = Path::new("runs $(touch CANARY_out) 'o'");
+    let s = submit_in(
+        &work,
+        HOSTILE_FILE,
+        out,
+        &["--reports", "reports ; touch CANARY_rep"],
+    );
+    assert!(s.contains("3 runs as 1 array"), "{s}");
+    let sub = work.join(out).join("tiny/slurm/1");
+    let jobs = submission_jobs(&sub);
+    wait_for(&jobs);
+    let dirs = run_dirs(&work.join(out).join("tiny"));
+    assert_eq!(dirs.len(), 3);
+    let mut labels = Vec::new();
+    for d in &dirs {
+        let rec = json(&d.join("run.json"));
+        assert_eq!(rec["status"], "done", "{}", d.display());
+        labels.push(rec["ablation"].as_str().unwrap().to_string());
+    }
+    labels.sort();
+    assert_eq!(
+        labels,
+        [
+            "$(touch CANARY_1)",
+            "a \"b\" `touch CANARY_3` ; c",
+            "x'; touch CANARY_2; echo '"
+        ]
+    );
+    assert_eq!(job_records(&jobs[1], "JobState"), ["COMPLETED"]);
+    assert!(
+        work.join("reports ; touch CANARY_rep/tiny/README.md")
+            .exists()
+    );
+    assert!(canaries(&[tmp.path(), &work, &sub, &repo(), Path::new("/")]).is_empty());
+}
