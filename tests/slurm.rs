@@ -193,6 +193,39 @@ fn submit_refuses_bad_flags_bad_names_and_unreadable_manifests_with_status_2() {
 }
 
 #[test]
+fn every_submit_option_is_in_the_readme() {
+    let help = ok(
+        &harness().args(["submit", "--help"]).output().unwrap(),
+        "submit --help",
+    );
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let section = readme
+        .split("## Running on a cluster")
+        .nth(1)
+        .expect("a README section Running on a cluster");
+    let flags: Vec<&str> = help
+        .split_whitespace()
+        .filter(|w| w.starts_with("--") && w.len() > 2 && *w != "--help")
+        .map(|w| w.trim_end_matches([',', '.', ';', ')']))
+        .filter(|w| {
+            w.chars()
+                .skip(2)
+                .all(|c| c.is_ascii_lowercase() || c == '-')
+        })
+        .collect();
+    assert!(
+        flags.contains(&"--max-parallel") && flags.contains(&"--dry-run"),
+        "{flags:?}"
+    );
+    for f in flags {
+        assert!(
+            section.contains(&format!("`{f}")),
+            "README's Running on a cluster lacks {f}"
+        );
+    }
+}
+
+#[test]
 fn dry_run_prints_split_throttled_scripts_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let m = dir.path().join("m.toml");

@@ -99,8 +99,8 @@ fn select<'a>(
         });
         match plan::run_state(&record::run_dir(out, &exp.name, &r.id)) {
             RunState::Done => s.done += 1,
-            RunState::Running(_) => s.running_here += 1,
             _ if queued => s.queued += 1,
+            RunState::Running(_) => s.running_here += 1,
             RunState::Unstable(_) | RunState::Failed(_) | RunState::Stopped(_) if !retry_failed => {
                 s.recorded += 1
             }
