@@ -394,7 +394,7 @@ fn scripts_run_by_a_shell_simulate_their_runs_and_execute_no_manifest_string() {
                 .arg(sub.join(format!("array-{k}.sbatch")))
                 .current_dir(&sub)
                 .env("SLURM_ARRAY_TASK_ID", i.to_string())
-                .env("SLURM_CPUS_PER_TASK", "1")
+                .env("SLURM_CPUS_PER_TASK", "2")
                 .output()
                 .unwrap();
             ok(&r, &format!("array {k} task {i}"));
@@ -412,7 +412,7 @@ fn scripts_run_by_a_shell_simulate_their_runs_and_execute_no_manifest_string() {
         let rec = json(&d.join("run.json"));
         assert_eq!(rec["status"], "done", "{}", d.display());
         assert_eq!(rec["manifest"], HOSTILE_FILE);
-        assert_eq!(rec["threads"], 1);
+        assert_eq!(rec["threads"], 2, "threads from SLURM_CPUS_PER_TASK");
         labels.push(rec["ablation"].as_str().unwrap().to_string());
     }
     labels.sort();
