@@ -214,7 +214,7 @@ pub fn terms(p: &Params, d: &Derived, g: &TermGeometry) -> Vec<Box<dyn ForceTerm
         t.push(Box::new(LjCellCell {
             form: LjForm {
                 f0: p.lj_cell_cell_n_m,
-                r0: 0.5 * p.pectin_gap_m,
+                r0: p.cell_cell_r0_gap * p.pectin_gap_m,
                 n1,
                 n2,
             },
@@ -389,6 +389,14 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         Vec::new()
     };
     let pectin_count = pectin.len();
+    let r0c = p.cell_cell_r0_gap * p.pectin_gap_m;
+    if n_cells > 1 && p.term_cell_cell && r0c < 1.4 * max_cr {
+        warnings.push(format!(
+            "cell-cell r_0c = {:.3} um is below 1.4 x the largest mesh-hole circumradius {:.3} um: a wall particle pushed against another cell can slip through its wall",
+            r0c * 1e6,
+            max_cr * 1e6
+        ));
+    }
     let geometry = TermGeometry {
         r0,
         rc,
@@ -542,7 +550,8 @@ fn check_fields(terms: &[Box<dyn ForceTerm>]) -> Result<(), Vec<String>> {
 
 /// The inflation protocol's settings from the parameters.
 pub fn inflation_config(p: &Params, b: &Built) -> InflationConfig {
-    let total_mass = p.fluid_mass_kg;
+    // the bound is on the whole system's kinetic energy: every cell's fluid counts
+    let total_mass = p.fluid_mass_kg * b.system.state.cells.len() as f64;
     InflationConfig {
         relax_time: p.relax_time_s,
         min_time: p.min_time_s,

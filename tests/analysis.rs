@@ -28,7 +28,7 @@ fn fixture(dir: &Path) {
         plan.push_json(&json!({"run_id": id, "label": label, "scene": "single", "protocol": "inflation", "material": "apple", "varying": label}));
     }
     plan.write_parquet(&exp.join("plan.parquet"), &[]).unwrap();
-    let state = |id: &str, s: u64, x: f64, area: f64, ratio: f64| json!({"run_id": id, "state": s, "x_over_x0": x, "cell": 0u64, "area_m2": area, "area_ratio": ratio});
+    let state = |id: &str, s: u64, x: f64, area: f64, ratio: f64| json!({"run_id": id, "state": s, "x_over_x0": x, "x_over_x0_target": x, "cell": 0u64, "area_m2": area, "area_ratio": ratio});
     let runs = [
         (
             "aaaaaaaaaaaaaaaa",

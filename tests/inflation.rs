@@ -49,7 +49,11 @@ fn small_cell_inflates_to_turgor_and_ends_done() {
 #[test]
 fn cells_side_by_side_each_evolve_as_the_single_cell_does() {
     use glam::DVec3;
-    let p = crate::common::small_params(200, 300);
+    let mut p = crate::common::small_params(200, 300);
+    // cells that do not interact: no pectin (its pair range, t_p + one 18 um edge of this coarse
+    // wall, reaches across the 15 um gaps) and no cell-cell repulsion
+    p.term_pectin = false;
+    p.term_cell_cell = false;
     let centres = cellsph::scene::layout(4, 2.2 * p.cell_radius_m).unwrap();
     let mut four = cellsph::scene::cells_at(&p, &centres).unwrap().system;
     let mut one = crate::common::build(&p).system;

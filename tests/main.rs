@@ -1,5 +1,6 @@
 //! Integration tests, one binary (autotests = false) so the crate links once.
 
+mod aggregates;
 mod analysis;
 mod cli;
 mod common;

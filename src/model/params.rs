@@ -406,8 +406,12 @@ params! {
     pectin_stiffness_n_per_m: f64 = 1.0, "pectin-stiffness", "N/m";
     /// Pectin pairs are chosen within t_p + this many mean wall edges (physics.md 2.10: d_pair = t_p + l_w).
     pectin_pair_range_edges: f64 = 1.0, "pectin-pair-range", "mean edges";
-    /// Cell-cell LJ strength f_0^c, with r_0c = t_p / 2 [SEED Table 1; N m in this force law].
+    /// Cell-cell LJ strength f_0^c [SEED Table 1; N m in this force law].
     lj_cell_cell_n_m: f64 = 1e-10, "lj-cell-cell", "N m";
+    /// Cell-cell LJ range r_0c as a fraction of the pectin gap t_p (seed: 1/2). A vertex-vertex
+    /// repulsion shorter than 1.4 x the largest mesh-hole circumradius lets a wall particle slip
+    /// through the other cell's wall (the wall-fluid rule of physics.md 0.5 item 1); set-up warns.
+    cell_cell_r0_gap: f64 = 0.5, "cell-cell-r0", "t_p";
     /// Switch off the pectin springs (ablation).
     term_pectin: bool = true, "term-pectin", "-";
     /// Switch off the cell-cell LJ repulsion (ablation).

@@ -59,7 +59,7 @@ impl Neighbourhood {
     /// Rebuilds the lists if needed; returns whether it did.
     pub fn update(&mut self, s: &State, support: f64) -> bool {
         let h_max = h_max(s);
-        if !self.x_fluid_ref.is_empty() && !self.stale(s, h_max, support) {
+        if self.rebuilds > 0 && !self.stale(s, h_max, support) {
             return false;
         }
         self.build(s, h_max, support);

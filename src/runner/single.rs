@@ -74,8 +74,10 @@ pub fn run(
     let outcome = drying::run(&mut built.system, &cfg, &dry, observe);
     let status = outcome.status.clone();
     let mut outcome_inflation = outcome.inflation;
-    // a drying run's status is the whole run's
+    // a drying run's status, steps and simulated time are the whole run's
     outcome_inflation.status = status;
+    outcome_inflation.steps = built.system.state.step;
+    outcome_inflation.simulated_s = built.system.state.t;
     Ok(SimulateResult {
         outcome: outcome_inflation,
         scene: scene_kind,
