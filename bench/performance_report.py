@@ -130,7 +130,7 @@ cell = load('cell_c*_t*.json')
 if cell:
     print('## The paper-resolution cell (`harness bench cell`)\n')
     print('One step mid-inflation (after 4000 untimed steps), 1000 timed steps, list rebuilds '
-          'included; four cells side by side (`--cells 4`, no cell-cell terms yet) for the '
+          'included; the 4-cell aggregate (`--cells 4`: pectin springs and cell-cell repulsion included) for the '
           'aggregate\'s cost.\n')
     print('| cells | wall + fluid particles | threads | ms/step (mean) | ms/step (median) | steps/s | pair interactions/s |')
     print('|---:|---|---:|---:|---:|---:|---:|')

@@ -46,8 +46,8 @@ fn time_steps(sys: &mut crate::model::system::System, steps: usize) -> Timing {
     }
 }
 
-/// `cells` copies of the cell (1, 2 or 4, side by side 2.2 radii apart), stepped `warmup` steps
-/// with the flux on, then `steps` timed steps.
+/// The inflating scene of `cells` cells (1, or the pair or quad aggregate with its pectin springs
+/// and cell-cell repulsion), stepped `warmup` steps with the flux on, then `steps` timed steps.
 pub fn bench_cell(
     p: &Params,
     cells: usize,
@@ -56,8 +56,8 @@ pub fn bench_cell(
     threads: usize,
     profile: bool,
 ) -> Result<serde_json::Value, Vec<String>> {
-    let centres = scene::layout(cells, 2.2 * p.cell_radius_m).map_err(|e| vec![e])?;
-    let mut built = scene::cells_at(p, &centres)?;
+    // mid-inflation: the terms an inflation builds
+    let mut built = scene::build(p, cells, false)?;
     let sys = &mut built.system;
     for f in &mut sys.flux {
         f.on = true;

@@ -251,7 +251,8 @@ pub struct BenchArgs {
     /// Also time every phase of the timed steps (ms per step per phase, in `profile_ms_per_step`).
     #[arg(long)]
     pub profile: bool,
-    /// cell: how many cells (1, 2 or 4, side by side; they do not interact yet).
+    /// cell: how many cells (1, or the 2- or 4-cell aggregate with its pectin springs and
+    /// cell-cell repulsion).
     #[arg(long, default_value_t = 1)]
     pub cells: usize,
     /// dam-break: fluid particles per side of the cube (17: 4,913; 27: 19,683; 46: 97,336).

@@ -54,7 +54,8 @@ fn expand(args: ExpandArgs) -> ExitCode {
         "run_id", "scene", "label", "terms"
     );
     for r in &exp.runs {
-        let terms = cellsph::scene::term_names(&r.params, r.scene.n_cells()).join(",");
+        let dries = r.protocol == Protocol::Drying;
+        let terms = cellsph::scene::term_names(&r.params, r.scene.n_cells(), dries).join(",");
         text.push_str(&format!(
             "{:<16}  {:<6}  {:<40}  {terms}\n",
             r.id,

@@ -68,6 +68,9 @@ pub struct TermGeometry {
     pub heterogeneous: bool,
     /// Pectin pairs (j, k, d0) chosen at t = 0.
     pub pectin: Vec<(u32, u32, f64)>,
+    /// Whether the protocol dries the cells: without drying X/X0 stays 1, so the contraction and
+    /// the self-contact of folds are not built.
+    pub dries: bool,
 }
 
 /// Whether the wall contraction is switched on.
@@ -105,7 +108,7 @@ pub fn field_spec(p: &Params) -> FieldSpec {
 
 /// The names of the terms a scene of `n_cells` cells builds from `p`, in evaluation order, plus
 /// the wall damping when it is integrated outside the force terms (`wall_damping_exact`).
-pub fn term_names(p: &Params, n_cells: usize) -> Vec<&'static str> {
+pub fn term_names(p: &Params, n_cells: usize, dries: bool) -> Vec<&'static str> {
     let d = Derived::new(p);
     let g = TermGeometry {
         r0: 1.0,
@@ -115,6 +118,7 @@ pub fn term_names(p: &Params, n_cells: usize) -> Vec<&'static str> {
         n_wall: 0,
         heterogeneous: field_spec(p).heterogeneous() && p.wc_model == WcModel::RestLength,
         pectin: Vec::new(),
+        dries,
     };
     let mut names: Vec<&'static str> = terms(p, &d, &g).iter().map(|t| t.name()).collect();
     if damping_split(p).is_some() {
@@ -183,7 +187,7 @@ pub fn terms(p: &Params, d: &Derived, g: &TermGeometry) -> Vec<Box<dyn ForceTerm
             k_b: p.bending_n_m_per_rad,
         }));
     }
-    if contraction_on(p) {
+    if g.dries && contraction_on(p) {
         t.push(Box::new(WallContraction {
             model: p.wc_model,
             k_s: d.spring_constant_n_per_m,
@@ -191,7 +195,7 @@ pub fn terms(p: &Params, d: &Derived, g: &TermGeometry) -> Vec<Box<dyn ForceTerm
             k_wc: p.contraction_coefficient_pa,
         }));
     }
-    if wall_wall_on(p, g.heterogeneous) && p.lj_repulsion_n_m > 0.0 {
+    if g.dries && wall_wall_on(p, g.heterogeneous) && p.lj_repulsion_n_m > 0.0 {
         t.push(Box::new(LjWallWall {
             form: LjForm {
                 f0: p.lj_repulsion_n_m * lj_scale,
@@ -255,16 +259,22 @@ pub fn lj_scale(p: &Params) -> f64 {
     }
 }
 
-/// One cell at the origin: the paper's single-cell scene.
+/// One cell at the origin: the paper's single-cell scene, with every term its parameters ask for.
 pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
-    cells_at(p, &[DVec3::ZERO])
+    cells_at(p, &[DVec3::ZERO], true)
 }
 
-/// The paper's aggregates (physics.md 2.16): 1 cell, 2 along x, or 4 on a 2 x 2 square in the xy
-/// plane, centres 2 R0 + t_p apart, so neighbouring walls start the pectin gap t_p apart.
+/// The paper's aggregates (physics.md 2.16), with every term their parameters ask for.
 pub fn aggregate(p: &Params, n_cells: usize) -> Result<Built, Vec<String>> {
+    build(p, n_cells, true)
+}
+
+/// 1 cell, 2 along x, or 4 on a 2 x 2 square in the xy plane, centres 2 R0 + t_p apart, so
+/// neighbouring walls start the pectin gap t_p apart. `dries`: whether the protocol will dry them
+/// (if not, the wall contraction and the fold self-contact are left out).
+pub fn build(p: &Params, n_cells: usize, dries: bool) -> Result<Built, Vec<String>> {
     let centres = layout(n_cells, 2.0 * p.cell_radius_m + p.pectin_gap_m).map_err(|e| vec![e])?;
-    cells_at(p, &centres)
+    cells_at(p, &centres, dries)
 }
 
 /// Cell centres of `n` cells side by side `spacing` apart: one at the origin, two along x, four
@@ -291,7 +301,7 @@ pub fn layout(n: usize, spacing: f64) -> Result<Vec<DVec3>, String> {
 /// contraction field. Fluid and wall-fluid pairs stay inside one cell; with more than one cell
 /// the walls of different cells interact through the pectin springs (pairs chosen here, within
 /// t_p + `pectin-pair-range` mean edges) and the cell-cell LJ repulsion.
-pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
+pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec<String>> {
     let errs = p.validate();
     if !errs.is_empty() {
         return Err(errs);
@@ -405,6 +415,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3]) -> Result<Built, Vec<String>> {
         n_wall: nw,
         heterogeneous,
         pectin,
+        dries,
     };
     let terms = terms(p, &d, &geometry);
     check_fields(&terms)?;

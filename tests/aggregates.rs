@@ -125,7 +125,11 @@ fn each_scene_builds_only_the_terms_it_needs() {
     assert_eq!(single.nb.wx.total(), 0);
     // the default contraction field is heterogeneous, so the self-contact repulsion is on
     assert!(names.contains(&"lj_wall_wall"));
-    assert_eq!(names, scene::term_names(&p, 1)[..names.len()]);
+    assert_eq!(names, scene::term_names(&p, 1, true)[..names.len()]);
+    // an inflation never dries: no contraction and no fold self-contact
+    let inflation = scene::term_names(&p, 1, false);
+    assert!(!inflation.contains(&"wall_contraction") && !inflation.contains(&"lj_wall_wall"));
+    assert!(inflation.contains(&"wall_bending"));
     let two = pair(&p);
     let names: Vec<&str> = two.terms.iter().map(|t| t.name()).collect();
     assert!(names.contains(&"pectin_spring") && names.contains(&"lj_cell_cell"));
@@ -152,7 +156,7 @@ fn each_scene_builds_only_the_terms_it_needs() {
     q.wc_spread = 0.0;
     q.term_bending = false;
     q.term_pectin = false;
-    let names = scene::term_names(&q, 2);
+    let names = scene::term_names(&q, 2, true);
     for gone in ["lj_wall_wall", "wall_bending", "pectin_spring"] {
         assert!(!names.contains(&gone), "{gone} built: {names:?}");
     }

@@ -55,7 +55,7 @@ fn cells_side_by_side_each_evolve_as_the_single_cell_does() {
     p.term_pectin = false;
     p.term_cell_cell = false;
     let centres = cellsph::scene::layout(4, 2.2 * p.cell_radius_m).unwrap();
-    let mut four = cellsph::scene::cells_at(&p, &centres).unwrap().system;
+    let mut four = cellsph::scene::cells_at(&p, &centres, true).unwrap().system;
     let mut one = crate::common::build(&p).system;
     for s in [&mut four, &mut one] {
         for f in &mut s.flux {

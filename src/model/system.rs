@@ -97,7 +97,11 @@ impl System {
         } else {
             "neighbour list check"
         });
-        self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
+        // with the h update off, h never changes: one scan at the first evaluation is enough (a
+        // serial scan between parallel regions lets the idle worker fall asleep)
+        if self.h_update != HUpdate::Off || self.uniform_inv_h.is_none() {
+            self.uniform_inv_h = sph::uniform_inv_h(&self.state.fluid.h);
+        }
         if self.nb.want_ff || !self.state.fluid.x.is_empty() {
             sph::density_and_pressure(
                 &mut self.state.fluid,
@@ -123,17 +127,16 @@ impl System {
             self.profile = profile;
         }
         let s = &mut self.state;
-        let inv_mw = if self.wall_fixed {
-            0.0
-        } else {
-            1.0 / s.wall.mass
-        };
-        s.wall
-            .a
-            .par_iter_mut()
-            .zip(forces.wall.par_iter())
-            .with_min_len(1024)
-            .for_each(|(a, f)| *a = *f * inv_mw);
+        // fixed walls keep a = 0 (their forces are not computed either)
+        if !self.wall_fixed {
+            let inv_mw = 1.0 / s.wall.mass;
+            s.wall
+                .a
+                .par_iter_mut()
+                .zip(forces.wall.par_iter())
+                .with_min_len(1024)
+                .for_each(|(a, f)| *a = *f * inv_mw);
+        }
         s.fluid
             .a
             .par_iter_mut()
@@ -141,7 +144,14 @@ impl System {
             .with_min_len(1024)
             .for_each(|(a, (f, m))| *a = *f / *m);
         self.forces = forces;
-        for c in 0..s.cells.len() {
+        // per-cell pressure and area feed the mass transfer and the measurements of cell scenes;
+        // a scene without mass transfer (the dam break) needs neither
+        let cells = if self.flux.is_empty() {
+            0
+        } else {
+            s.cells.len()
+        };
+        for c in 0..cells {
             self.mean_pressure[c] = sph::mean_pressure(&s.fluid, s.cells[c].fluid.clone());
             let tris = &self.topo.triangles[self.topo.cell_triangles[c].clone()];
             self.wall_area[c] = measure::surface_area(&s.wall.x, tris);

@@ -35,6 +35,8 @@ pub struct Neighbourhood {
     pub wx_range: f64,
     /// Bonded neighbours of each wall particle, left out of `ww` (sorted rows).
     pub ww_exclude: PairList,
+    /// The walls never move (a benchmark tank): their displacement is not checked.
+    pub walls_fixed: bool,
     /// Interaction ranges the lists were built for (without skin) [m].
     pub ff_range: f64,
     pub wf_range: f64,
@@ -81,10 +83,12 @@ impl Neighbourhood {
                 .reduce(|| 0.0, nan_max)
                 .sqrt()
         };
-        let d = nan_max(
-            max_disp(&s.fluid.x, &self.x_fluid_ref),
-            max_disp(&s.wall.x, &self.x_wall_ref),
-        );
+        let d_wall = if self.walls_fixed {
+            0.0
+        } else {
+            max_disp(&s.wall.x, &self.x_wall_ref)
+        };
+        let d = nan_max(max_disp(&s.fluid.x, &self.x_fluid_ref), d_wall);
         let growth = support * (h_max - self.h_max_ref).max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)
         let margin = 2.0 * d + growth;

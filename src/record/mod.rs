@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 /// Suffix of files being written. No `*.parquet` or `*.json` glob matches it.
 pub const PARTIAL: &str = ".partial";
 
-/// Writes `path` through a temporary sibling `<name>.partial`, synced, then renamed into place,
-/// so a reader sees either nothing or the whole file.
+/// Writes `path` through a temporary sibling `<name>.<pid>.partial`, synced, then renamed into
+/// place, so a reader sees either nothing or the whole file. The pid keeps two processes that
+/// publish the same file (two `harness run` on one experiment writing its plan) off each other's
+/// temporary file; the last rename wins, whole.
 pub fn publish(
     path: &Path,
     write: impl FnOnce(&mut File) -> std::io::Result<()>,
@@ -24,7 +26,7 @@ pub fn publish(
         .file_name()
         .ok_or_else(|| std::io::Error::other("no file name"))?
         .to_string_lossy();
-    let tmp = dir.join(format!("{name}{PARTIAL}"));
+    let tmp = dir.join(format!("{name}.{}{PARTIAL}", std::process::id()));
     let result = (|| {
         let mut f = File::create(&tmp)?;
         write(&mut f)?;

@@ -66,8 +66,9 @@ pub fn run(
     observe: &mut dyn FnMut(&Sample, &System) -> bool,
 ) -> Result<SimulateResult, Vec<String>> {
     let start = Instant::now();
-    let mut built = scene::aggregate(p, scene_kind.n_cells())?;
-    let terms = scene::term_names(p, scene_kind.n_cells());
+    let dries = protocol == Protocol::Drying;
+    let mut built = scene::build(p, scene_kind.n_cells(), dries)?;
+    let terms = scene::term_names(p, scene_kind.n_cells(), dries);
     let pectin_pairs = built.pectin_pairs;
     let cfg = scene::inflation_config(p, &built);
     let dry = drying_config(p, protocol, &built.system);

@@ -166,10 +166,12 @@ impl DamBreak {
             cell_triangles: std::iter::once(0..0).collect(),
             ..Default::default()
         };
+        let mut nb = Neighbourhood::new(true, true, dx, self.skin_h * h);
+        nb.walls_fixed = true;
         let mut sys = System {
             state,
             topo,
-            nb: Neighbourhood::new(true, true, dx, self.skin_h * h),
+            nb,
             terms,
             forces: Forces::zeros(nw, nf),
             kernel,
