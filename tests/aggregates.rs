@@ -357,3 +357,33 @@ fn without_wall_contraction_the_cell_shrinks_less() {
         "A/A0 at X/X0 = 0.3: WC on {a_on:.3}, off {a_off:.3}"
     );
 }
+
+#[test]
+fn per_particle_h_lists_hold_exactly_the_pairs_within_reach() {
+    // one large h must not lengthen every list: fluid i lists j iff r < 2 h_ij + skin, h_ij the
+    // mean of the two, and both in the same cell
+    let mut s = pair(&small_params(200, 250));
+    let mut rng = SplitMix64::new(9);
+    let h0 = s.h0;
+    for h in &mut s.state.fluid.h {
+        *h = h0 * (0.5 + rng.uniform());
+    }
+    s.state.fluid.h[3] = 3.0 * h0;
+    s.nb.force_rebuild(&s.state, 2.0);
+    let (x, h, cell) = (&s.state.fluid.x, &s.state.fluid.h, &s.state.fluid.cell);
+    let skin = s.nb.skin;
+    for i in 0..x.len() {
+        let mut want: Vec<u32> = (0..x.len())
+            .filter(|&j| {
+                j != i
+                    && cell[i] == cell[j]
+                    && (x[i] - x[j]).length() < 2.0 * 0.5 * (h[i] + h[j]) + skin
+            })
+            .map(|j| j as u32)
+            .collect();
+        let mut got = s.nb.ff.of(i).to_vec();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert_eq!(got, want, "fluid {i}");
+    }
+}

@@ -1,4 +1,6 @@
-//! Verlet neighbour lists of a scene with a skin: fluid-fluid pairs within 2 h_max + skin and
+//! Verlet neighbour lists of a scene with a skin: fluid-fluid pairs within 2 h_ij + skin
+//! (h_ij = (h_i + h_j)/2, so with a per-particle h the lists stay as short as the neighbourhoods:
+//! one large h does not lengthen every particle's list) and
 //! wall-fluid pairs within the LJ range + skin, both searched cell by cell (the seed's SPH and
 //! wall-fluid sums never cross cells, so one cell's fluid never looks at another's); when a scene
 //! asks for them, non-bonded wall-wall pairs of one cell (self-contact of a folding wall) and
@@ -43,7 +45,8 @@ pub struct Neighbourhood {
     pub skin: f64,
     x_fluid_ref: Vec<DVec3>,
     x_wall_ref: Vec<DVec3>,
-    h_max_ref: f64,
+    /// Each fluid particle's h at the last build (its growth eats into the skin).
+    h_ref: Vec<f64>,
     pub rebuilds: u64,
 }
 
@@ -60,11 +63,10 @@ impl Neighbourhood {
 
     /// Rebuilds the lists if needed; returns whether it did.
     pub fn update(&mut self, s: &State, support: f64) -> bool {
-        let h_max = h_max(s);
-        if self.rebuilds > 0 && !self.stale(s, h_max, support) {
+        if self.rebuilds > 0 && !self.stale(s, support) {
             return false;
         }
-        self.build(s, h_max, support);
+        self.build(s, h_max(s), support);
         true
     }
 
@@ -73,7 +75,7 @@ impl Neighbourhood {
         self.build(s, h_max(s), support);
     }
 
-    fn stale(&self, s: &State, h_max: f64, support: f64) -> bool {
+    fn stale(&self, s: &State, support: f64) -> bool {
         // a maximum is exact whatever the split, so this reduction may run in parallel
         let max_disp = |now: &[DVec3], then: &[DVec3]| {
             now.par_iter()
@@ -88,8 +90,20 @@ impl Neighbourhood {
         } else {
             max_disp(&s.wall.x, &self.x_wall_ref)
         };
-        let d = nan_max(max_disp(&s.fluid.x, &self.x_fluid_ref), d_wall);
-        let growth = support * (h_max - self.h_max_ref).max(0.0);
+        // the fluid's largest displacement and largest growth of h, in one pass; a pair's
+        // support 2 h_ij grows by at most 2 x the largest growth of one h
+        let pair_max = |a: (f64, f64), b: (f64, f64)| (nan_max(a.0, b.0), nan_max(a.1, b.1));
+        let (d2_fluid, dh) = s
+            .fluid
+            .x
+            .par_iter()
+            .zip(self.x_fluid_ref.par_iter())
+            .zip(s.fluid.h.par_iter().zip(self.h_ref.par_iter()))
+            .with_min_len(4096)
+            .map(|((x, xr), (h, hr))| ((*x - *xr).length_squared(), h - hr))
+            .reduce(|| (0.0, 0.0), pair_max);
+        let d = nan_max(d2_fluid.sqrt(), d_wall);
+        let growth = support * dh.max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)
         let margin = 2.0 * d + growth;
         margin >= self.skin || margin.is_nan()
@@ -104,12 +118,16 @@ impl Neighbourhood {
         let wall = |c: &CellRange| c.wall.clone();
         self.ff_range = support * h_max;
         if self.want_ff {
+            let (x, h, skin) = (&s.fluid.x, &s.fluid.h, self.skin);
             self.ff = PairList::build_blocks(
                 &s.fluid.x,
                 &s.fluid.x,
                 &blocks(fluid, fluid),
-                self.ff_range + self.skin,
-                |i, j| i != j,
+                self.ff_range + skin,
+                |i, j| {
+                    let reach = support * 0.5 * (h[i] + h[j]) + skin;
+                    i != j && (x[i] - x[j]).length_squared() < reach * reach
+                },
             );
         }
         let n_w = s.n_wall();
@@ -169,7 +187,7 @@ impl Neighbourhood {
         }
         self.x_fluid_ref = s.fluid.x.clone();
         self.x_wall_ref = s.wall.x.clone();
-        self.h_max_ref = h_max;
+        self.h_ref = s.fluid.h.clone();
         self.rebuilds += 1;
     }
 }
