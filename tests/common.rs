@@ -12,7 +12,10 @@ pub fn small_params(n_wall: usize, n_fluid: usize) -> Params {
     };
     // h = 0.8954 x the fluid placement spacing keeps ~17 neighbours (physics.md 0.8)
     let spacing = (4.0 / 3.0 * std::f64::consts::PI * (72e-6f64).powi(3) / n_fluid as f64).cbrt();
-    p.smoothing_length_m = 0.8954 * spacing;
+    if n_fluid > 0 {
+        // (without fluid the spacing is infinite, and so would the lists' skin of 0.1 h be)
+        p.smoothing_length_m = 0.8954 * spacing;
+    }
     // The published LJ strengths hold turgor at the paper's 2067-particle wall; a coarser wall has
     // larger holes and more load per particle (it leaks at 500 without this).
     p.lj_resolution_scaling = n_wall < 2067;

@@ -89,7 +89,10 @@ fn each_bad_manifest_fails_with_its_message_and_line() {
             "bad_wrong_type.toml",
             &[(3, "base.params.n-wall", "not a non-negative integer")],
         ),
-        ("bad_out_of_range.toml", &[(6, "grid", "`dt` must be > 0")]),
+        (
+            "bad_out_of_range.toml",
+            &[(6, "grid", "`dt` must be finite and > 0")],
+        ),
         (
             "bad_empty_axis.toml",
             &[(3, "grid.product.permeability", "at least one value")],

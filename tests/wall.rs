@@ -25,8 +25,10 @@ fn pressurised_wall_settles_at_the_spring_network_radius() {
     let v0 = enclosed_volume(&s.state.wall.x, &s.topo.triangles);
     let sum_l2: f64 = s.topo.l0.iter().map(|l| l * l).sum();
     let pressure = 2e5;
-    // ramp the load over many breathing periods (~1 us) so the wall follows it quasi-statically
-    let (ramp, hold) = (20_000, 5_000);
+    // ramp the load over many breathing periods (~1 us) so the wall follows it quasi-statically:
+    // 20 us of ramp and 5 us of hold at the default dt of 4 ns
+    let steps = |t: f64| (t / p.dt_s).round() as usize;
+    let (ramp, hold) = (steps(20e-6), steps(5e-6));
     let (mut radius_sum, mut virial_sum, mut pv_sum, mut samples) = (0.0, 0.0, 0.0, 0);
     let base = s.terms.len();
     for step in 0..ramp + hold {
@@ -35,7 +37,7 @@ fn pressurised_wall_settles_at_the_spring_network_radius() {
         s.terms
             .push(Box::new(PrescribedPressure { pressure: load }));
         s.step();
-        if step >= ramp && step % 10 == 0 {
+        if step >= ramp && step % 5 == 0 {
             let x = &s.state.wall.x;
             let c = x.iter().copied().sum::<DVec3>() / n as f64;
             radius_sum += x.iter().map(|x| (*x - c).length()).sum::<f64>() / n as f64;

@@ -526,8 +526,10 @@ impl Params {
     pub fn validate(&self) -> Vec<String> {
         let mut errs = Vec::new();
         let mut positive = |key: &str, v: f64| {
-            if v <= 0.0 {
-                errs.push(format!("parameter `{key}` must be > 0 (got {v:e})"));
+            if !(v > 0.0 && v.is_finite()) {
+                errs.push(format!(
+                    "parameter `{key}` must be finite and > 0 (got {v:e})"
+                ));
             }
         };
         positive("cell-radius", self.cell_radius_m);
