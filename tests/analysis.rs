@@ -186,3 +186,24 @@ fn report_of_a_dried_run_plots_shape_against_dryness_with_the_experiment() {
         "{readme}"
     );
 }
+
+#[test]
+fn a_run_folder_outside_the_current_plan_is_not_in_the_tables() {
+    // a folder left by an older version of the manifest (another id) must not reach the reports
+    let tmp = tempfile::tempdir().unwrap();
+    fixture(tmp.path());
+    let stale = tmp.path().join("fx/run_id=cccccccccccccccc");
+    let mut t = Table::new(STATES);
+    t.push_json(&json!({"run_id": "cccccccccccccccc", "state": 0u64, "x_over_x0": 1.0, "x_over_x0_target": 1.0, "cell": 0u64, "area_m2": 9.0e-8, "area_ratio": 1.0}));
+    t.write_parquet(&stale.join("states.parquet"), &[]).unwrap();
+    let rec = json!({"run_id": "cccccccccccccccc", "label": "old", "status": "done", "wall_seconds": 1.0, "cpu_seconds": 1.0,
+        "summary": {"mce_percent": 50.0, "steps": 100, "n_wall": 10, "n_fluid": 20}});
+    std::fs::write(stale.join("run.json"), rec.to_string()).unwrap();
+    let out = Outputs::open(&tmp.path().join("fx")).unwrap();
+    let ids = out
+        .query("SELECT DISTINCT run_id FROM states ORDER BY run_id")
+        .unwrap();
+    assert_eq!(ids.height(), 2, "{ids}");
+    let runs = out.query("SELECT run_id FROM runs").unwrap();
+    assert_eq!(runs.height(), 2, "{runs}");
+}

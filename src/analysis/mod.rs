@@ -181,13 +181,25 @@ impl Outputs {
             ScanArgsParquet::default(),
         )
         .map_err(pe)?;
+        // only the runs of the current plan: a run folder left by an older version of the
+        // manifest (other parameters, so another id) is not part of this experiment's tables
+        let ids = plan
+            .clone()
+            .select([col("run_id")])
+            .collect()
+            .map_err(pe)?
+            .column("run_id")
+            .map_err(pe)?
+            .as_materialized_series()
+            .clone();
+        let current = |lf: LazyFrame| lf.filter(col("run_id").is_in(lit(ids.clone()), false));
         Ok(Outputs {
             dir: dir.to_path_buf(),
             plan,
-            runs: runs_table(dir)?,
-            series: scan_runs_file(dir, "series.parquet", SERIES)?,
-            states: scan_runs_file(dir, "states.parquet", STATES)?,
-            frames: scan_runs_file(dir, "frames.parquet", FRAMES)?,
+            runs: current(runs_table(dir)?),
+            series: current(scan_runs_file(dir, "series.parquet", SERIES)?),
+            states: current(scan_runs_file(dir, "states.parquet", STATES)?),
+            frames: current(scan_runs_file(dir, "frames.parquet", FRAMES)?),
         })
     }
 
