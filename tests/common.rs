@@ -25,3 +25,22 @@ pub fn small_params(n_wall: usize, n_fluid: usize) -> Params {
 pub fn build(p: &Params) -> Built {
     scene::single_cell(p).expect("valid scene")
 }
+
+/// The tiny grid's manifest head (200 wall / 250 fluid particles, a 1 us relaxation and 1-2 us of
+/// inflation), as a literal so tests can `concat!` their own sections onto it.
+#[macro_export]
+macro_rules! tiny_manifest {
+    () => {
+        r#"
+name = "tiny"
+[base.params]
+n-wall = 200
+n-fluid = 250
+smoothing-length = "13 um"
+lj-resolution-scaling = true
+relax-time = "1 us"
+max-time = "2 us"
+min-time = "1 us"
+"#
+    };
+}

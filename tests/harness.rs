@@ -8,20 +8,10 @@ use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const TINY: &str = r#"
-name = "tiny"
-[base.params]
-n-wall = 200
-n-fluid = 250
-smoothing-length = "13 um"
-lj-resolution-scaling = true
-relax-time = "1 us"
-max-time = "2 us"
-min-time = "1 us"
-[recording]
-frames = ["start", "end"]
-fields = ["velocity", "pressure"]
-"#;
+const TINY: &str = concat!(
+    crate::tiny_manifest!(),
+    "[recording]\nframes = [\"start\", \"end\"]\nfields = [\"velocity\", \"pressure\"]\n"
+);
 
 fn harness() -> Command {
     Command::new(env!("CARGO_BIN_EXE_harness"))

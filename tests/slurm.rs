@@ -14,17 +14,7 @@ use std::process::{Command, Output};
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-const TINY: &str = r#"
-name = "tiny"
-[base.params]
-n-wall = 200
-n-fluid = 250
-smoothing-length = "13 um"
-lj-resolution-scaling = true
-relax-time = "1 us"
-max-time = "2 us"
-min-time = "1 us"
-"#;
+const TINY: &str = crate::tiny_manifest!();
 
 /// Twelve runs of about a second each.
 fn twelve_runs() -> String {
