@@ -279,8 +279,13 @@ pub fn run(
                     break;
                 }
             }
+            // the masses change only in a step where water crosses a wall (a serial sum over the
+            // fluid between parallel regions is worth skipping once the drain is over)
+            let crossing = sys.flux.iter().any(|f| f.on || f.drain_to.is_some());
             sys.step();
-            sys.x_over_x0 = fresh_x(sys).min(1.0);
+            if crossing {
+                sys.x_over_x0 = fresh_x(sys).min(1.0);
+            }
         }
         for f in &mut sys.flux {
             f.drain_to = None;
