@@ -85,6 +85,28 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&t).unwrap()
 }
 
+/// The hostile manifest's ablation labels, sorted: each must come back verbatim.
+const HOSTILE_LABELS: [&str; 3] = [
+    "$(touch CANARY_1)",
+    "a \"b\" `touch CANARY_3` ; c",
+    "x'; touch CANARY_2; echo '",
+];
+
+/// The sorted ablation labels of runs that must all be done; `check` sees each run.json too.
+fn done_labels(dirs: &[PathBuf], check: impl Fn(&serde_json::Value)) -> Vec<String> {
+    let mut labels: Vec<String> = dirs
+        .iter()
+        .map(|d| {
+            let rec = json(&d.join("run.json"));
+            assert_eq!(rec["status"], "done", "{}", d.display());
+            check(&rec);
+            rec["ablation"].as_str().unwrap().to_string()
+        })
+        .collect();
+    labels.sort();
+    labels
+}
+
 fn run_dirs(exp_dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(exp_dir)
         .unwrap()
@@ -397,23 +419,11 @@ fn scripts_run_by_a_shell_simulate_their_runs_and_execute_no_manifest_string() {
         .unwrap();
     ok(&r, "the report script");
     assert!(work.join("reports/tiny/README.md").exists());
-    let mut labels = Vec::new();
-    for d in run_dirs(&work.join("runs/tiny")) {
-        let rec = json(&d.join("run.json"));
-        assert_eq!(rec["status"], "done", "{}", d.display());
+    let labels = done_labels(&run_dirs(&work.join("runs/tiny")), |rec| {
         assert_eq!(rec["manifest"], HOSTILE_FILE);
         assert_eq!(rec["threads"], 2, "threads from SLURM_CPUS_PER_TASK");
-        labels.push(rec["ablation"].as_str().unwrap().to_string());
-    }
-    labels.sort();
-    assert_eq!(
-        labels,
-        [
-            "$(touch CANARY_1)",
-            "a \"b\" `touch CANARY_3` ; c",
-            "x'; touch CANARY_2; echo '"
-        ]
-    );
+    });
+    assert_eq!(labels, HOSTILE_LABELS);
     assert!(canaries(&[tmp.path(), &work, &sub, &repo()]).is_empty());
     // a task of a done run does not simulate it again; the next submit has nothing to do
     let again = Command::new("bash")
@@ -895,21 +905,7 @@ fn slurm_shell_metacharacters_in_paths_and_labels_submit_and_run_without_executi
     wait_for(&jobs);
     let dirs = run_dirs(&work.join(out).join("tiny"));
     assert_eq!(dirs.len(), 3);
-    let mut labels = Vec::new();
-    for d in &dirs {
-        let rec = json(&d.join("run.json"));
-        assert_eq!(rec["status"], "done", "{}", d.display());
-        labels.push(rec["ablation"].as_str().unwrap().to_string());
-    }
-    labels.sort();
-    assert_eq!(
-        labels,
-        [
-            "$(touch CANARY_1)",
-            "a \"b\" `touch CANARY_3` ; c",
-            "x'; touch CANARY_2; echo '"
-        ]
-    );
+    assert_eq!(done_labels(&dirs, |_| {}), HOSTILE_LABELS);
     assert_eq!(job_records(&jobs[1], "JobState"), ["COMPLETED"]);
     assert!(
         work.join("reports ; touch CANARY_rep/tiny/README.md")

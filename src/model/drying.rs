@@ -135,17 +135,36 @@ fn measure_state(
         .collect()
 }
 
-/// The samples of the last `window` seconds of `history` (the last sample if none).
-fn last_window(history: &[Sample], window: f64, t_end: f64) -> Vec<Sample> {
-    let w: Vec<Sample> = history
-        .iter()
-        .filter(|s| t_end - s.t_s <= window * (1.0 + 1e-9))
-        .cloned()
-        .collect();
-    if w.is_empty() {
-        history.last().cloned().into_iter().collect()
-    } else {
-        w
+/// The samples of the last `window` seconds, kept as they arrive: what a state is measured over.
+/// Older samples are dropped on the way, so a long state holds one window, not its whole history.
+struct RecentSamples {
+    window: f64,
+    samples: std::collections::VecDeque<Sample>,
+}
+
+impl RecentSamples {
+    fn new(window: f64) -> RecentSamples {
+        RecentSamples {
+            window,
+            samples: Default::default(),
+        }
+    }
+
+    /// Adds the newest sample and drops those more than a window older (the newest is kept).
+    fn push(&mut self, s: Sample) {
+        let t = s.t_s;
+        self.samples.push_back(s);
+        while self
+            .samples
+            .front()
+            .is_some_and(|o| t - o.t_s > self.window * (1.0 + 1e-9))
+        {
+            self.samples.pop_front();
+        }
+    }
+
+    fn to_vec(&self) -> Vec<Sample> {
+        self.samples.iter().cloned().collect()
     }
 }
 
@@ -159,7 +178,7 @@ pub fn run(
 ) -> DryingOutcome {
     let clock = Instant::now();
     let n_cells = sys.state.cells.len();
-    let mut fresh_window = Vec::new();
+    let mut fresh_window = RecentSamples::new(cfg.window);
     let infl = inflation::run(sys, cfg, &mut |smp, sys| {
         fresh_window.push(smp.clone());
         observe(smp, sys)
@@ -181,8 +200,7 @@ pub fn run(
             .collect(),
         FreshMass::Initial => dry.initial_mass.clone(),
     };
-    let t_end = sys.state.t;
-    let w0 = last_window(&fresh_window, cfg.window, t_end);
+    let w0 = fresh_window.to_vec();
     drop(fresh_window);
     let fresh_x = |sys: &System| -> f64 {
         (0..n_cells)
@@ -221,7 +239,7 @@ pub fn run(
         let mut tests: Vec<SteadyTest> = (0..n_cells)
             .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
             .collect();
-        let mut history: Vec<Sample> = Vec::new();
+        let mut history = RecentSamples::new(cfg.window);
         let start_t = sys.state.t;
         let start_step = sys.state.step;
         let mut drain_end: Option<f64> = None;
@@ -290,7 +308,7 @@ pub fn run(
         for f in &mut sys.flux {
             f.drain_to = None;
         }
-        let w = last_window(&history, cfg.window, sys.state.t);
+        let w = history.to_vec();
         out.states.push(StateOutcome {
             index,
             x_target,
