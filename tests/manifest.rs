@@ -52,6 +52,48 @@ fn grid_sizes_of_product_zip_ablations_and_exclusions() {
 }
 
 #[test]
+fn named_cases_are_one_axis_each_with_its_own_overrides_scene_and_protocol() {
+    let exp = parse(
+        "name = \"c\"\n[base.params]\nn-wall = 300\n[grid.product]\nwc-seed = [1, 2]\n\
+         [grid.cases.stiff]\ncompression-modulus = \"200 MPa\"\ndt = \"1.5 ns\"\n\
+         [grid.cases.dry]\nscene = \"pair\"\nprotocol = \"drying\"\ndryness-states = \"0.5\"\n\
+         [grid.cases.plain]\n[[grid.exclude]]\ncase = \"plain\"\nwc-seed = 2\n",
+    );
+    assert_eq!(exp.runs.len(), 5, "2 seeds x 3 cases, less one excluded");
+    let case = |name: &str| {
+        exp.runs
+            .iter()
+            .filter(|r| r.label.contains(&format!("case={name}")))
+            .collect::<Vec<_>>()
+    };
+    for r in case("stiff") {
+        assert_eq!(r.params.compression_modulus_pa, 2e8);
+        assert_eq!(r.params.dt_s, 1.5e-9);
+        assert_eq!(r.params.n_wall, 300, "the base still applies");
+        assert_eq!(r.protocol.name(), "inflation");
+    }
+    for r in case("dry") {
+        assert_eq!(
+            (r.scene.name(), r.protocol.name()),
+            ("pair", "drying"),
+            "a case may set the scene and the protocol"
+        );
+        assert_eq!(r.params.dryness_states, vec![0.5]);
+        assert_eq!(r.params.dt_s, 4e-9, "another case's override does not leak");
+    }
+    assert_eq!(case("plain").len(), 1);
+    assert_eq!(
+        case("plain")[0].params,
+        cellsph::model::params::Params {
+            n_wall: 300,
+            wc_seed: 1,
+            ..Default::default()
+        }
+    );
+    assert!(exp.runs.iter().all(|r| r.label.starts_with("wc-seed=")));
+}
+
+#[test]
 fn ids_ignore_how_a_parameter_is_written_and_change_with_its_value() {
     let a =
         parse("name = \"a\"\n[base.params]\nsmoothing-length = 6.8e-6\npermeability = 2.5e-6\n");
@@ -102,6 +144,14 @@ fn each_bad_manifest_fails_with_its_message_and_line() {
             &[(3, "base.scene", "unknown scene `triple`")],
         ),
         ("bad_duplicate_run.toml", &[(3, "grid", "duplicate run")]),
+        (
+            "bad_case.toml",
+            &[
+                (5, "grid.cases.a.permeability", "already an axis"),
+                (7, "grid.cases.b.scene", "expected one of"),
+                (8, "grid.cases.b.no-such", "unknown parameter"),
+            ],
+        ),
         (
             "bad_many.toml",
             &[

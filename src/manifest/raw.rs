@@ -22,6 +22,9 @@
 //! [grid.ablations]                    # named sets of force terms switched off
 //! full = []
 //! no-contraction = ["contraction"]
+//! [grid.cases.stiff]                  # named runs, each its own overrides (axis "case")
+//! compression-modulus = "200 MPa"
+//! protocol = "drying"                 # a case may set the scene and protocol too
 //! [[grid.exclude]]                    # leave out combinations matching all of these
 //! permeability = 2.5e-5
 //! n-wall = 500
@@ -68,6 +71,8 @@ pub struct RawManifest {
     pub product: Axes,
     pub zip: Vec<At<Axes>>,
     pub ablations: Vec<(At<String>, Vec<At<String>>)>,
+    /// Named cases: each a table of overrides (parameters, `scene`, `protocol`).
+    pub cases: Vec<(At<String>, Entries)>,
     pub exclude: Vec<At<Entries>>,
 }
 
@@ -355,6 +360,19 @@ pub fn parse(file: &Path, text: &str) -> Result<(RawManifest, Vec<Diag>), Vec<Di
                                     .push((w.at(ak.get_ref().to_string(), ak.span()), terms));
                             }
                         }
+                        "cases" => {
+                            let Some(ct) = w.table(gv, "grid.cases") else {
+                                continue;
+                            };
+                            for (ck, cv) in ct {
+                                let key = format!("grid.cases.{}", ck.get_ref());
+                                let Some(t) = w.table(cv, &key) else {
+                                    continue;
+                                };
+                                let e = w.entries(t, &key);
+                                m.cases.push((w.at(ck.get_ref().to_string(), ck.span()), e));
+                            }
+                        }
                         "exclude" => {
                             let Some(items) = w.array(gv, "grid.exclude") else {
                                 continue;
@@ -366,7 +384,11 @@ pub fn parse(file: &Path, text: &str) -> Result<(RawManifest, Vec<Diag>), Vec<Di
                                 }
                             }
                         }
-                        _ => w.unknown(gk, "grid", &["product", "zip", "ablations", "exclude"]),
+                        _ => w.unknown(
+                            gk,
+                            "grid",
+                            &["product", "zip", "ablations", "cases", "exclude"],
+                        ),
                     }
                 }
             }

@@ -541,6 +541,68 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
         axes_order.push("ablation".to_string());
         dims.push(Dim { points });
     }
+    // named cases: one axis "case", each point its own overrides
+    let mut case_names = Vec::new();
+    if !m.cases.is_empty() {
+        let mut points = Vec::new();
+        for (name, entries) in &m.cases {
+            let here = format!("grid.cases.{}", name.v);
+            if case_names.contains(&name.v) {
+                c.err(name, &here, "a case of this name is already defined");
+            }
+            let mut assign = vec![("case".to_string(), name.v.clone())];
+            for (k, v) in entries {
+                let dotted = format!("{here}.{}", k.v);
+                let named = |names: &[&str]| match &v.v {
+                    RawValue::Str(s) if names.contains(&s.as_str()) => Some(s.clone()),
+                    _ => None,
+                };
+                if k.v == "scene" || k.v == "protocol" {
+                    let names = if k.v == "scene" {
+                        Scene::NAMES
+                    } else {
+                        Protocol::NAMES
+                    };
+                    match named(names) {
+                        Some(s) => assign.push((k.v.clone(), s)),
+                        None => c.err(v, &dotted, format!("expected one of: {}", names.join(", "))),
+                    }
+                    continue;
+                }
+                let Some(info) = param_info(&k.v) else {
+                    c.err(k, &dotted, "unknown parameter (see `harness params`)");
+                    continue;
+                };
+                if axes_order.iter().any(|a| a == info.key) {
+                    c.err(
+                        k,
+                        &dotted,
+                        "already an axis of this grid: a case may not set it too",
+                    );
+                    continue;
+                }
+                let mut scratch = Params::default();
+                match value_text(&v.v, info.unit).and_then(|t| scratch.set(info.key, &t)) {
+                    Ok(()) => assign.push((
+                        info.key.to_string(),
+                        scratch.get(info.key).unwrap_or_default(),
+                    )),
+                    Err(e) => c.err(v, &dotted, e),
+                }
+            }
+            case_names.push(name.v.clone());
+            points.push((
+                assign,
+                At {
+                    v: (),
+                    line: name.line,
+                    col: name.col,
+                },
+            ));
+        }
+        axes_order.push("case".to_string());
+        dims.push(Dim { points });
+    }
     // exclusions: keys must be axes
     let mut excludes: Vec<(Vec<(String, String)>, &At<_>)> = Vec::new();
     for e in &m.exclude {
@@ -555,6 +617,19 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                         v,
                         "grid.exclude.scene",
                         "the scene is not an axis of this grid, or this is not a scene name",
+                    ),
+                }
+                continue;
+            }
+            if k.v == "case" {
+                match &v.v {
+                    RawValue::Str(s) if case_names.contains(s) => {
+                        conds.push(("case".to_string(), s.clone()))
+                    }
+                    _ => c.err(
+                        v,
+                        "grid.exclude.case",
+                        "not the name of a case in [grid.cases]",
                     ),
                 }
                 continue;
@@ -645,12 +720,16 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
         }
         let mut p = base.clone();
         let mut ablation = None;
-        let mut scene = scene;
+        let (mut scene, mut protocol) = (scene, protocol);
         for (k, v) in &assigns {
             if k == "ablation" {
                 ablation = Some(v.clone());
+            } else if k == "case" {
+                // names the run; its overrides follow as assignments of their own
             } else if k == "scene" {
                 scene = Scene::ALL[Scene::NAMES.iter().position(|n| n == v).unwrap_or(0)];
+            } else if k == "protocol" {
+                protocol = Protocol::ALL[Protocol::NAMES.iter().position(|n| n == v).unwrap_or(0)];
             } else if let Err(e) = p.set(k, v) {
                 c.err(&place, k, e);
             }
