@@ -53,6 +53,7 @@ fn expand(args: ExpandArgs) -> ExitCode {
         "{:<16}  {:<6}  {:<40}  {}\n",
         "run_id", "scene", "label", "terms"
     );
+    let mut warned = 0;
     for r in &exp.runs {
         let dries = r.protocol == Protocol::Drying;
         let terms = cellsph::scene::term_names(&r.params, r.scene.n_cells(), dries).join(",");
@@ -62,8 +63,18 @@ fn expand(args: ExpandArgs) -> ExitCode {
             r.scene.name(),
             r.label
         ));
+        // a warning, not a refusal: a stability study runs such steps on purpose
+        for w in cellsph::scene::limits_from_mesh(&r.params).warnings() {
+            eprintln!("warning: {} {}: {w}", r.id, r.label);
+            warned += 1;
+        }
     }
     emit(&text);
+    if warned > 0 {
+        eprintln!(
+            "{warned} time-step warning(s): the runs will go ahead; a step above half a limit may end them unstable"
+        );
+    }
     match plan::write_plan(&exp, &args.out) {
         Ok(path) => {
             eprintln!(
@@ -106,8 +117,8 @@ fn run(args: RunArgs) -> ExitCode {
     match plan::run_experiment(&exp, &opts) {
         Ok(r) => {
             eprintln!(
-                "{}: {} done, {} unstable, {} failed, {} stopped this time; {} already recorded",
-                exp.name, r.done, r.unstable, r.failed, r.stopped, r.skipped
+                "{}: {} done, {} unstable, {} budget exceeded, {} failed, {} stopped this time; {} already recorded",
+                exp.name, r.done, r.unstable, r.budget_exceeded, r.failed, r.stopped, r.skipped
             );
             if r.any_not_done() {
                 ExitCode::from(1)
@@ -149,6 +160,7 @@ fn status(args: ExpandArgs) -> ExitCode {
         "running",
         "done",
         "unstable",
+        "budget_exceeded",
         "failed",
         "stopped",
     ] {

@@ -481,23 +481,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
     system.state.fluid.rho = sph::density(&system.state.fluid, &system.nb, system.kernel);
     crate::model::inflation::calibrate(&mut system, p.rho0_mode, d.rho_nominal_kg_m3);
     system.evaluate();
-    let limits = Limits::new(&LimitInputs {
-        h_min: p.smoothing_length_m,
-        sound_speed: d.sound_speed_m_s,
-        rho: d.rho_nominal_kg_m3,
-        viscosity: p.viscosity_pa_s,
-        spring_constant: d.spring_constant_n_per_m,
-        wall_particle_mass: d.wall_particle_mass_kg,
-        damping: p.damping_n_s_per_m,
-        damping_exact: damping_split(p).is_some(),
-        lambda_max: lambda,
-        fluid_mass: p.fluid_mass_kg,
-        compression_modulus: p.compression_modulus_pa,
-        permeability: p.permeability_m_per_pa_s,
-        wall_area: d.sphere_area_m2,
-        tau_flux: d.tau_flux_s,
-        dt: p.dt_s,
-    });
+    let limits = limits(p, &d, lambda);
     warnings.extend(limits.warnings());
     Ok(Built {
         system,
@@ -513,6 +497,40 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
 }
 
 /// Each wall particle's bonded neighbours, sorted (left out of the self-contact pairs).
+/// The time-step limits of a run (physics.md 2.14) from its parameters and lambda_max of its
+/// mesh's bond-graph Laplacian (the cells of an aggregate share one mesh, so one cell's serves).
+pub fn limits(p: &Params, d: &Derived, lambda_max: f64) -> Limits {
+    Limits::new(&LimitInputs {
+        h_min: p.smoothing_length_m,
+        sound_speed: d.sound_speed_m_s,
+        rho: d.rho_nominal_kg_m3,
+        viscosity: p.viscosity_pa_s,
+        spring_constant: d.spring_constant_n_per_m,
+        wall_particle_mass: d.wall_particle_mass_kg,
+        damping: p.damping_n_s_per_m,
+        damping_exact: damping_split(p).is_some(),
+        lambda_max,
+        fluid_mass: p.fluid_mass_kg,
+        compression_modulus: p.compression_modulus_pa,
+        permeability: p.permeability_m_per_pa_s,
+        wall_area: d.sphere_area_m2,
+        tau_flux: d.tau_flux_s,
+        dt: p.dt_s,
+    })
+}
+
+/// The limits before a scene is built: only the wall mesh is made (for its lambda_max), which is
+/// what `harness expand` checks every run of a grid with.
+pub fn limits_from_mesh(p: &Params) -> Limits {
+    let mesh = Mesh::fibonacci_sphere(p.n_wall, p.cell_radius_m);
+    let topo = WallTopology::from_mesh(&mesh, &mesh.vertices);
+    limits(
+        p,
+        &Derived::new(p),
+        topo.laplacian_lambda_max(mesh.vertices.len()),
+    )
+}
+
 fn bonded_rows(topo: &WallTopology, n_wall: usize) -> PairList {
     let mut offsets = vec![0u32];
     let mut idx = Vec::new();
@@ -571,10 +589,15 @@ pub fn inflation_config(p: &Params, b: &Built) -> InflationConfig {
         drift_per_us: p.steady_drift_per_us,
         pressure_tol: p.steady_pressure_tol,
         sample_every: p.sample_every,
-        monitor_every: p.monitor_every,
         thresholds: Thresholds {
+            monitor_every: p.monitor_every,
             ke_max: p.ke_blowup_fraction * 0.5 * total_mass * b.derived.sound_speed_m_s.powi(2),
             min_wall_fluid: p.penetration_fraction * b.r0_m,
+            escape_max: p.escape_max,
+            self_intersection_max: p.self_intersection_max,
+            self_intersection_every: p.self_intersection_every,
+            state_step_budget: p.state_step_budget,
+            state_wall_budget_s: p.state_wall_budget_s,
         },
         boundary_fraction: p.boundary_fraction,
         silhouette_pixels: p.silhouette_pixels,

@@ -224,8 +224,37 @@ fn two_cells_pushed_together_do_not_interpenetrate() {
     }
 }
 
+/// The small drying run with the self-intersection monitor off: the 200-particle walls of a pair
+/// or quad slip through each other once the cells press together (18-20 bonds through the other
+/// cell's wall at X/X0 <= 0.5, none through their own; the set-up warns that r_0c is below 1.4 x
+/// the mesh-hole circumradius). These tests check the drain and the shape trends;
+/// `a_coarse_pair_slipping_through_each_other_ends_unstable` checks the monitor.
 fn small_drying(scene: Scene, states: &str) -> single::SimulateResult {
-    small_drying_with(scene, states, |_| {})
+    small_drying_with(scene, states, |p| p.self_intersection_max = usize::MAX)
+}
+
+#[test]
+fn a_coarse_pair_slipping_through_each_other_ends_unstable() {
+    let r = small_drying_with(Scene::Pair, "0.8, 0.5", |_| {});
+    assert_eq!(r.status_name(), "unstable");
+    match &r.outcome.status {
+        cellsph::model::inflation::Status::Unstable {
+            monitor,
+            detail,
+            state,
+            ..
+        } => {
+            assert_eq!(monitor, "self_intersection");
+            assert_eq!(*state, 2, "{detail}");
+            assert!(
+                detail.contains("0 through their own cell's wall"),
+                "{detail}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(r.states.len(), 2, "the fresh state and X/X0 = 0.8 are kept");
+    assert!(r.warnings.iter().any(|w| w.contains("cell-cell r_0c")));
 }
 
 fn small_drying_with(

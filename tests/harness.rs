@@ -406,3 +406,99 @@ fn report_is_byte_identical_twice_and_query_joins_plan_and_states() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn a_run_over_its_budget_ends_budget_exceeded_and_keeps_what_it_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    // the tiny inflation takes at most 3 us = 750 steps; its drain to X/X0 = 0.9 about 5 us more
+    let m = write_manifest(
+        dir.path(),
+        &format!(
+            "{TINY}[grid.cases.steps]\nstate-step-budget = 100\n\
+             [grid.cases.clock]\nstate-wall-budget = \"0.1 s\"\nmax-time = \"40 us\"\nmin-time = \"40 us\"\n\
+             [grid.cases.drying]\nprotocol = \"drying\"\ndryness-states = \"0.9\"\nstate-step-budget = 1000\n"
+        ),
+    );
+    let out = dir.path().join("runs");
+    let res = run(&m, &out, &[]);
+    assert_eq!(res.status.code(), Some(1), "not done: exit status 1");
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(err.contains("3 budget exceeded"), "{err}");
+    for r in run_dirs(&out, "tiny") {
+        let text = std::fs::read_to_string(r.join("run.json")).unwrap();
+        assert!(!text.contains("NaN") && !text.contains("Infinity"));
+        let rec: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let s = &rec["summary"];
+        let label = rec["label"].as_str().unwrap();
+        assert_eq!(rec["status"], "budget_exceeded", "{label}");
+        assert!(
+            rec["reason"].as_str().unwrap().contains("budget"),
+            "{label}"
+        );
+        let (monitor, step, state) = match label {
+            "case=steps" => ("state-step-budget", Some(100), 0),
+            "case=clock" => ("state-wall-budget", None, 0),
+            "case=drying" => ("state-step-budget", None, 1),
+            other => panic!("{other}"),
+        };
+        assert_eq!(s["monitor"], monitor, "{label}");
+        assert_eq!(s["unstable_state"], state, "{label}");
+        if let Some(step) = step {
+            assert_eq!(s["unstable_step"], step, "the budget is exact in steps");
+        }
+        assert!(s["unstable_t_s"].as_f64().unwrap() > 0.0);
+        assert!(assert_schema(&r.join("series.parquet"), SERIES) > 0);
+        let states = assert_schema(&r.join("states.parquet"), STATES);
+        assert_eq!(
+            states,
+            if label == "case=drying" { 1 } else { 0 },
+            "{label}: the fresh state the drying run reached is kept"
+        );
+        // dt over each limit, as the stability table shows it
+        let l = &s["limits"];
+        let ratio = l["dt_s"].as_f64().unwrap() / l["acoustic_s"].as_f64().unwrap();
+        assert!((l["acoustic_ratio"].as_f64().unwrap() / ratio - 1.0).abs() < 1e-12);
+    }
+    let status = harness()
+        .arg("status")
+        .arg(&m)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&status.stdout);
+    assert!(text.contains("budget_exceeded 3"), "{text}");
+    let again = run(&m, &out, &[]);
+    assert!(
+        String::from_utf8_lossy(&again.stderr).contains("3 already recorded"),
+        "a run over budget is not retried unless asked"
+    );
+}
+
+#[test]
+fn expand_warns_of_a_step_above_half_a_limit_but_plans_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_manifest(
+        dir.path(),
+        &format!(
+            "{TINY}[grid.cases.fine]\n[grid.cases.coarse]\ndt = \"15 ns\"\ndamping-integration = \"explicit\"\n"
+        ),
+    );
+    let res = harness()
+        .arg("expand")
+        .arg(&m)
+        .arg("--out")
+        .arg(dir.path().join("runs"))
+        .output()
+        .unwrap();
+    assert!(res.status.success(), "a warning, not a refusal");
+    let err = String::from_utf8_lossy(&res.stderr);
+    let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
+    assert!(!warnings.is_empty(), "{err}");
+    assert!(warnings.iter().all(|w| w.contains("case=coarse")), "{err}");
+    assert!(
+        warnings.iter().any(|w| w.contains("damping limit")),
+        "explicit damping binds: {err}"
+    );
+    assert!(String::from_utf8_lossy(&res.stdout).contains("case=fine"));
+}

@@ -1,8 +1,10 @@
 //! Each stability monitor fires on a state built to trigger it, and stays quiet on a healthy one.
 
 use crate::common::{build, small_params};
+use cellsph::model::inflation::Status;
 use cellsph::model::monitors::{self, Thresholds};
 use cellsph::model::system::System;
+use cellsph::model::watch::Watch;
 use cellsph::scene;
 use glam::DVec3;
 
@@ -66,4 +68,105 @@ fn fluid_outside_the_wall_is_caught() {
     let tris = &s.topo.triangles;
     assert!((monitors::winding_number(DVec3::ZERO, &s.state.wall.x, tris) - 1.0).abs() < 1e-9);
     assert!(monitors::winding_number(wall * 1.15, &s.state.wall.x, tris).abs() < 1e-9);
+}
+
+#[test]
+fn escape_counts_particles_against_its_threshold() {
+    let (mut s, mut th) = healthy();
+    for (i, k) in [(5, 42), (9, 77)] {
+        s.state.fluid.x[i] = s.state.wall.x[k] * 1.15;
+    }
+    s.nb.update(&s.state, 2.0);
+    th.escape_max = 1;
+    let i = monitors::check(&s.state, &s.topo, &s.nb, &th).expect("two out, one allowed");
+    assert_eq!(i.monitor, "escape");
+    assert!(i.detail.starts_with("2 fluid particles"), "{}", i.detail);
+    th.escape_max = 2;
+    assert_eq!(fired(&s, &th), None, "two out and two allowed");
+}
+
+/// A wall vertex pushed through the far side of its own cell: its bonds now cross the wall.
+fn pushed_through() -> (System, Thresholds) {
+    let (mut s, th) = healthy();
+    let k = 10;
+    s.state.wall.x[k] *= -1.1;
+    s.nb.update(&s.state, 2.0);
+    (s, th)
+}
+
+#[test]
+fn a_wall_crossing_itself_is_caught() {
+    let (s, th) = healthy();
+    assert_eq!(monitors::self_intersection(&s.state, &s.topo, 0), None);
+    let (s, _) = pushed_through();
+    let i = monitors::self_intersection(&s.state, &s.topo, 0).expect("crossing bonds");
+    assert_eq!(i.monitor, "self_intersection");
+    let n: usize = i.detail.split(' ').next().unwrap().parse().unwrap();
+    // the vertex's 5-6 bonds each cross the far wall
+    assert!((4..=7).contains(&n), "{}", i.detail);
+    assert_eq!(monitors::self_intersection(&s.state, &s.topo, n), None);
+    assert!(th.self_intersection_every > 1);
+}
+
+#[test]
+fn the_watch_runs_each_monitor_at_its_cadence_and_names_the_state() {
+    let (s, th) = pushed_through();
+    let th = Thresholds {
+        // the cheap monitors would see the pushed vertex too (penetration, escape): leave them out
+        monitor_every: 1_000_000,
+        self_intersection_every: 500,
+        ..th
+    };
+    let watch = Watch::start(&th, 3, Some(0.7));
+    match watch.check(&s, 1000) {
+        Some(Status::Unstable {
+            monitor,
+            detail,
+            state,
+            step,
+            ..
+        }) => {
+            assert_eq!((monitor.as_str(), state), ("self_intersection", 3));
+            assert!(detail.contains("dryness state 3, X/X0 0.7"), "{detail}");
+            assert_eq!(step, s.state.step);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(watch.check(&s, 1001), None, "not a self-intersection step");
+}
+
+#[test]
+fn a_state_past_its_step_or_wall_clock_budget_is_over_budget() {
+    let (s, th) = healthy();
+    let steps = Thresholds {
+        state_step_budget: 100,
+        ..th.clone()
+    };
+    let watch = Watch::start(&steps, 0, None);
+    assert_eq!(watch.check(&s, 99), None);
+    match watch.check(&s, 100) {
+        Some(Status::BudgetExceeded { budget, state, .. }) => {
+            assert_eq!((budget.as_str(), state), ("steps", 0))
+        }
+        other => panic!("{other:?}"),
+    }
+    let clock = Thresholds {
+        state_wall_budget_s: 0.2,
+        ..th
+    };
+    let watch = Watch::start(&clock, 2, Some(0.8));
+    assert_eq!(watch.check(&s, 0), None, "within the budget at the start");
+    std::thread::sleep(std::time::Duration::from_millis(250));
+    assert_eq!(
+        watch.check(&s, 1),
+        None,
+        "wall clock read with the monitors only"
+    );
+    match watch.check(&s, 25) {
+        Some(Status::BudgetExceeded { budget, detail, .. }) => {
+            assert_eq!(budget, "wall_clock");
+            assert!(detail.contains("dryness state 2"), "{detail}");
+        }
+        other => panic!("{other:?}"),
+    }
 }

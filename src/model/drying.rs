@@ -18,10 +18,10 @@
 
 use crate::model::inflation::{self, InflationConfig, Outcome, Phase, Sample, Status, Summary};
 use crate::model::measure::{self, Shape, wrinkling::Wrinkling};
-use crate::model::monitors;
 use crate::model::params::{DryingProtocol, FreshMass};
 use crate::model::steady::{SteadyTest, WindowSample};
 use crate::model::system::System;
+use crate::model::watch::Watch;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -242,6 +242,7 @@ pub fn run(
         let mut history = RecentSamples::new(cfg.window);
         let start_t = sys.state.t;
         let start_step = sys.state.step;
+        let watch = Watch::start(&cfg.thresholds, index, Some(x_target));
         let mut drain_end: Option<f64> = None;
         let (mut steady, mut time_to_steady) = (false, None);
         loop {
@@ -251,15 +252,8 @@ pub fn run(
                 tests.iter_mut().for_each(SteadyTest::clear);
             }
             let steps_done = sys.state.step - start_step;
-            if steps_done.is_multiple_of(cfg.monitor_every as u64)
-                && let Some(bad) = monitors::check(&sys.state, &sys.topo, &sys.nb, &cfg.thresholds)
-            {
-                out.status = Status::Unstable {
-                    monitor: bad.monitor.to_string(),
-                    detail: format!("{} (dryness state {index}, X/X0 {x_target})", bad.detail),
-                    step: sys.state.step,
-                    t_s: sys.state.t,
-                };
+            if let Some(end) = watch.check(sys, steps_done) {
+                out.status = end;
                 return out;
             }
             if steps_done.is_multiple_of(cfg.sample_every as u64) {
@@ -293,7 +287,9 @@ pub fn run(
                     time_to_steady = Some(sys.state.t - start_t);
                     break;
                 }
-                if sys.state.t - start_t >= dry.max_time {
+                // the drain always finishes (a state is never measured half-drained: a slow drain
+                // is bounded by the state's budget instead); the relaxation after it is bounded
+                if drain_end.is_some() && since_drain >= dry.max_time {
                     break;
                 }
             }

@@ -5,11 +5,12 @@
 //! the other measurements are averaged over the last steady window.
 
 use crate::model::measure::{self, Shape, hoop};
-use crate::model::monitors::{self, Thresholds};
+use crate::model::monitors::Thresholds;
 use crate::model::params::Rho0Mode;
 use crate::model::sph;
 use crate::model::steady::{SteadyTest, WindowSample};
 use crate::model::system::System;
+use crate::model::watch::Watch;
 use glam::DVec3;
 use serde::Serialize;
 
@@ -22,7 +23,6 @@ pub struct InflationConfig {
     pub drift_per_us: f64,
     pub pressure_tol: f64,
     pub sample_every: usize,
-    pub monitor_every: usize,
     pub thresholds: Thresholds,
     pub boundary_fraction: f64,
     pub silhouette_pixels: usize,
@@ -84,13 +84,25 @@ pub struct Sample {
 #[serde(tag = "status", rename_all = "snake_case")]
 pub enum Status {
     Done,
+    /// A monitor saw the run go wrong (monitors.rs).
     Unstable {
         monitor: String,
         detail: String,
         step: u64,
         t_s: f64,
+        /// The state it happened in (0: the inflation to fresh).
+        state: usize,
     },
-    /// The observer asked to stop (a budget, an interrupt).
+    /// A state used up its step or wall-clock budget (`state-step-budget`, `state-wall-budget`).
+    BudgetExceeded {
+        /// `steps` or `wall_clock`.
+        budget: String,
+        detail: String,
+        step: u64,
+        t_s: f64,
+        state: usize,
+    },
+    /// The observer asked to stop (an interrupt).
     Stopped {
         reason: String,
         step: u64,
@@ -294,6 +306,7 @@ pub fn run(
     let mut time_to_steady = None;
     let mut initial_mass = sys.state.fluid.m.iter().sum::<f64>();
     let start_step = sys.state.step;
+    let watch = Watch::start(&cfg.thresholds, 0, None);
     for f in &mut sys.flux {
         f.on = false;
     }
@@ -320,15 +333,8 @@ pub fn run(
             tests.iter_mut().for_each(SteadyTest::clear);
         }
         let steps_done = sys.state.step - start_step;
-        if steps_done.is_multiple_of(cfg.monitor_every as u64)
-            && let Some(bad) = monitors::check(&sys.state, &sys.topo, &sys.nb, &cfg.thresholds)
-        {
-            status = Status::Unstable {
-                monitor: bad.monitor.to_string(),
-                detail: bad.detail,
-                step: sys.state.step,
-                t_s: sys.state.t,
-            };
+        if let Some(end) = watch.check(sys, steps_done) {
+            status = end;
             break;
         }
         if steps_done.is_multiple_of(cfg.sample_every as u64) {

@@ -30,6 +30,13 @@ pub struct Limits {
     pub smallest_s: f64,
     /// dt / smallest limit [-].
     pub dt_ratio: f64,
+    /// dt over each limit [-] (the damping's too when it is integrated exactly and does not bind).
+    pub acoustic_ratio: f64,
+    pub viscous_ratio: f64,
+    pub spring_ratio: f64,
+    pub damping_ratio: f64,
+    pub mass_flux_ratio: f64,
+    pub flux_relaxation_ratio: f64,
     /// dt K rho L_p A / M, the flux-update gain (unstable above 2; flagged above 1).
     pub flux_gain: f64,
 }
@@ -102,6 +109,12 @@ impl Limits {
             binding,
             smallest_s: smallest,
             dt_ratio: i.dt / smallest,
+            acoustic_ratio: i.dt / acoustic,
+            viscous_ratio: i.dt / viscous,
+            spring_ratio: i.dt / spring,
+            damping_ratio: i.dt / damping,
+            mass_flux_ratio: i.dt / mass_flux,
+            flux_relaxation_ratio: i.dt / flux_relax,
             flux_gain: i.dt * gain_per_s,
         }
     }
@@ -111,7 +124,7 @@ impl Limits {
         let mut w = Vec::new();
         if self.dt_ratio > 0.5 {
             w.push(format!(
-                "dt = {:e} s is {:.2} of the {} limit {:e} s (above 0.5)",
+                "dt = {:.3e} s is {:.2} of the {} limit {:.3e} s (above 0.5)",
                 self.dt_s, self.dt_ratio, self.binding, self.smallest_s
             ));
         }

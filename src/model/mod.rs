@@ -27,3 +27,4 @@ pub mod steady;
 pub mod system;
 pub mod topology;
 pub mod verlet;
+pub mod watch;

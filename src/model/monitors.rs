@@ -5,7 +5,13 @@
 //! - `kinetic_energy`: kinetic energy above a fraction of (1/2) M c_s^2 (the fluid moving at a
 //!   sizeable fraction of the sound speed is a blow-up, not physics at this scale);
 //! - `penetration`: a wall-fluid pair closer than a fraction of r_0 (the LJ wall is failing);
-//! - `escape`: a fluid particle outside its cell's wall (confirmed by the winding number).
+//! - `escape`: more than `escape-max` fluid particles outside their cell's wall (confirmed by the
+//!   winding number);
+//! - `self_intersection`: more than `self-intersection-max` wall bonds passing through a wall
+//!   triangle (measure/wrinkling.rs), checked every `self-intersection-every` steps since the
+//!   search costs tens of steps.
+//!
+//! watch.rs runs them at their cadences, with the per-state budgets.
 
 use crate::model::state::State;
 use crate::model::topology::WallTopology;
@@ -20,10 +26,22 @@ pub struct Instability {
 
 #[derive(Clone, Debug)]
 pub struct Thresholds {
+    /// Steps between checks of the cheap monitors.
+    pub monitor_every: usize,
     /// Kinetic energy bound [J].
     pub ke_max: f64,
     /// Closest allowed wall-fluid distance [m].
     pub min_wall_fluid: f64,
+    /// Fluid particles allowed outside their wall.
+    pub escape_max: usize,
+    /// Wall bonds allowed through a wall triangle.
+    pub self_intersection_max: usize,
+    /// Steps between self-intersection checks.
+    pub self_intersection_every: usize,
+    /// Steps per state (0: no budget).
+    pub state_step_budget: u64,
+    /// Wall-clock seconds per state (0: no budget).
+    pub state_wall_budget_s: f64,
 }
 
 /// Runs every monitor; the first that fires is returned.
@@ -36,7 +54,46 @@ pub fn check(
     non_finite(s)
         .or_else(|| kinetic_energy(s, th.ke_max))
         .or_else(|| penetration(s, nb, th.min_wall_fluid))
-        .or_else(|| escape(s, topo, nb))
+        .or_else(|| escape(s, topo, nb, th.escape_max))
+}
+
+/// Wall bonds that pass through a wall triangle (of their own cell or another's), beyond `max`.
+/// The detail says how many cross their own wall (folding through itself) and how many only
+/// another cell's (one wall slipping through its neighbour's).
+pub fn self_intersection(s: &State, topo: &WallTopology, max: usize) -> Option<Instability> {
+    use crate::model::measure::wrinkling::self_intersections;
+    let n = self_intersections(&s.wall.x, &topo.triangles, &topo.bonds);
+    if n <= max {
+        return None;
+    }
+    let own: usize = if s.cells.len() > 1 {
+        (0..s.cells.len())
+            .map(|c| {
+                let w = s.cells[c].wall.clone();
+                let bonds: Vec<[u32; 2]> = topo
+                    .bonds
+                    .iter()
+                    .filter(|b| w.contains(&(b[0] as usize)))
+                    .copied()
+                    .collect();
+                self_intersections(
+                    &s.wall.x,
+                    &topo.triangles[topo.cell_triangles[c].clone()],
+                    &bonds,
+                )
+            })
+            .sum()
+    } else {
+        n
+    };
+    Some(Instability {
+        monitor: "self_intersection",
+        detail: format!(
+            "{n} wall bonds pass through a wall triangle (bound {max}): {own} through their own \
+             cell's wall, {} through another cell's only",
+            n.saturating_sub(own)
+        ),
+    })
 }
 
 pub fn non_finite(s: &State) -> Option<Instability> {
@@ -115,9 +172,17 @@ pub fn winding_number(p: DVec3, x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
     omega / (4.0 * std::f64::consts::PI)
 }
 
-pub fn escape(s: &State, topo: &WallTopology, nb: &Neighbourhood) -> Option<Instability> {
+/// More than `max` fluid particles outside their cell's wall. Only particles that look outside
+/// (beyond the nearest wall particle along its normal) pay for the winding number.
+pub fn escape(
+    s: &State,
+    topo: &WallTopology,
+    nb: &Neighbourhood,
+    max: usize,
+) -> Option<Instability> {
     let (xf, xw) = (&s.fluid.x, &s.wall.x);
     let normals = vertex_normals(xw, &topo.triangles);
+    let mut outside = Vec::new();
     for (c, cell) in s.cells.iter().enumerate() {
         let tris = &topo.triangles[topo.cell_triangles[c].clone()];
         let centre = xw[cell.wall.clone()].iter().copied().sum::<DVec3>() / cell.wall.len() as f64;
@@ -136,10 +201,18 @@ pub fn escape(s: &State, topo: &WallTopology, nb: &Neighbourhood) -> Option<Inst
                 None => (xf[i] - centre).length() > 0.9 * r_in,
             };
             if suspicious && winding_number(xf[i], xw, tris) < 0.5 {
-                return Some(Instability {
-                    monitor: "escape",
-                    detail: format!("fluid particle {i} is outside the wall of cell {c}"),
-                });
+                outside.push((i, c));
+                if outside.len() > max {
+                    let (i, c) = outside[0];
+                    return Some(Instability {
+                        monitor: "escape",
+                        detail: format!(
+                            "{} fluid particles are outside their wall (bound {max}); the first, \
+                             fluid particle {i}, outside the wall of cell {c}",
+                            outside.len()
+                        ),
+                    });
+                }
             }
         }
     }

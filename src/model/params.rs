@@ -485,7 +485,7 @@ params! {
     drain_drive_pa: f64 = 200e3, "drain-drive", "Pa";
     /// Shortest relaxation of a dryness state after its drain: steady state is not tested before.
     state_min_time_s: f64 = 5e-6, "state-min-time", "s";
-    /// Longest relaxation of a dryness state (drain included) before it is measured unsteady.
+    /// Longest relaxation of a dryness state after its drain, before it is measured unsteady (the drain itself always finishes; `state-step-budget` bounds it).
     state_max_time_s: f64 = 60e-6, "state-max-time", "s";
     /// A cell counts as cavitated when its fluid volume sum(m/rho) is below this fraction of the volume its wall encloses.
     cavitation_volume_ratio: f64 = 0.8, "cavitation-volume-ratio", "-";
@@ -499,6 +499,16 @@ params! {
     ke_blowup_fraction: f64 = 1e-2, "ke-blowup", "-";
     /// Unstable when a wall-fluid pair comes closer than this fraction of r_0.
     penetration_fraction: f64 = 0.5, "penetration-fraction", "r_0";
+    /// Unstable when more fluid particles than this are outside their cell's wall (winding number below 1/2).
+    escape_max: usize = 0, "escape-max", "particles";
+    /// Unstable when more wall bonds than this pass through a wall triangle (the wall crossing itself, or another cell's wall, while it wrinkles).
+    self_intersection_max: usize = 0, "self-intersection-max", "bonds";
+    /// Steps between self-intersection checks (a segment-triangle search over the whole wall: about 40 ordinary steps' cost at the paper's resolution).
+    self_intersection_every: usize = 500, "self-intersection-every", "steps";
+    /// Budget of time steps per state (the inflation to fresh, then each dryness state); the run ends `budget_exceeded` past it. 0: none.
+    state_step_budget: u64 = 0, "state-step-budget", "steps";
+    /// Budget of wall-clock time per state; the run ends `budget_exceeded` past it. 0: none.
+    state_wall_budget_s: f64 = 0.0, "state-wall-budget", "s";
 }
 
 impl Params {
@@ -575,8 +585,14 @@ impl Params {
         if !(0.0..1.0).contains(&self.boundary_fraction) || self.boundary_fraction == 0.0 {
             errs.push("parameter `boundary-fraction` must be in (0, 1)".to_string());
         }
-        if self.sample_every == 0 || self.monitor_every == 0 {
-            errs.push("parameters `sample-every` and `monitor-every` must be >= 1".to_string());
+        if self.sample_every == 0 || self.monitor_every == 0 || self.self_intersection_every == 0 {
+            errs.push(
+                "parameters `sample-every`, `monitor-every` and `self-intersection-every` must be >= 1"
+                    .to_string(),
+            );
+        }
+        if self.state_wall_budget_s.is_nan() || self.state_wall_budget_s < 0.0 {
+            errs.push("parameter `state-wall-budget` must be >= 0 (0: no budget)".to_string());
         }
         for &x in &self.dryness_states {
             if !(x > 0.0 && x <= 1.0) {

@@ -21,9 +21,11 @@ use std::time::Instant;
 pub enum RunStatus {
     Done,
     Unstable,
+    /// A state used up its step or wall-clock budget: the records up to then are kept.
+    BudgetExceeded,
     /// An error or a panic: no result.
     Failed,
-    /// Stopped by a budget or an interrupt before it finished.
+    /// Stopped by an interrupt before it finished.
     Stopped,
 }
 
@@ -32,6 +34,7 @@ impl RunStatus {
         match self {
             RunStatus::Done => "done",
             RunStatus::Unstable => "unstable",
+            RunStatus::BudgetExceeded => "budget_exceeded",
             RunStatus::Failed => "failed",
             RunStatus::Stopped => "stopped",
         }
@@ -396,6 +399,7 @@ fn simulate_and_record(
     let status = match res.outcome.status {
         Status::Done => RunStatus::Done,
         Status::Unstable { .. } => RunStatus::Unstable,
+        Status::BudgetExceeded { .. } => RunStatus::BudgetExceeded,
         Status::Stopped { .. } => RunStatus::Stopped,
     };
     let mut states = Table::new(STATES);

@@ -21,6 +21,7 @@ pub enum RunState {
     Interrupted,
     Done,
     Unstable(String),
+    BudgetExceeded(String),
     Failed(String),
     Stopped(String),
 }
@@ -33,6 +34,7 @@ impl RunState {
             RunState::Interrupted => "interrupted",
             RunState::Done => "done",
             RunState::Unstable(_) => "unstable",
+            RunState::BudgetExceeded(_) => "budget_exceeded",
             RunState::Failed(_) => "failed",
             RunState::Stopped(_) => "stopped",
         }
@@ -48,6 +50,7 @@ pub fn run_state(dir: &Path) -> RunState {
         return match v["status"].as_str() {
             Some("done") => RunState::Done,
             Some("unstable") => RunState::Unstable(reason),
+            Some("budget_exceeded") => RunState::BudgetExceeded(reason),
             Some("failed") => RunState::Failed(reason),
             Some("stopped") => RunState::Stopped(reason),
             _ => RunState::Pending,
@@ -151,6 +154,7 @@ pub struct RunOptions {
 pub struct Report {
     pub done: usize,
     pub unstable: usize,
+    pub budget_exceeded: usize,
     pub failed: usize,
     pub stopped: usize,
     /// Already done (or recorded unstable/failed) before this invocation.
@@ -161,7 +165,7 @@ pub struct Report {
 
 impl Report {
     pub fn any_not_done(&self) -> bool {
-        self.unstable + self.failed + self.stopped > 0
+        self.unstable + self.budget_exceeded + self.failed + self.stopped > 0
     }
 }
 
@@ -176,7 +180,10 @@ pub fn select<'a>(exp: &'a Experiment, opts: &RunOptions) -> (Vec<&'a RunSpec>, 
         let dir = record::run_dir(&opts.out, &exp.name, &r.id);
         match run_state(&dir) {
             RunState::Done => skipped += 1,
-            RunState::Unstable(_) | RunState::Failed(_) | RunState::Stopped(_)
+            RunState::Unstable(_)
+            | RunState::BudgetExceeded(_)
+            | RunState::Failed(_)
+            | RunState::Stopped(_)
                 if !opts.retry_failed =>
             {
                 skipped += 1
@@ -249,6 +256,7 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
                         match status {
                             RunStatus::Done => r.done += 1,
                             RunStatus::Unstable => r.unstable += 1,
+                            RunStatus::BudgetExceeded => r.budget_exceeded += 1,
                             RunStatus::Failed => r.failed += 1,
                             RunStatus::Stopped => r.stopped += 1,
                         }

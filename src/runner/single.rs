@@ -110,6 +110,7 @@ impl SimulateResult {
         match self.outcome.status {
             Status::Done => "done",
             Status::Unstable { .. } => "unstable",
+            Status::BudgetExceeded { .. } => "budget_exceeded",
             Status::Stopped { .. } => "stopped",
         }
     }
@@ -122,8 +123,19 @@ impl SimulateResult {
                 detail,
                 step,
                 t_s,
+                ..
             } => Some(format!(
                 "{monitor}: {detail} (step {step}, t = {:.4} us)",
+                t_s * 1e6
+            )),
+            Status::BudgetExceeded {
+                budget,
+                detail,
+                step,
+                t_s,
+                ..
+            } => Some(format!(
+                "{budget} budget: {detail} (step {step}, t = {:.4} us)",
                 t_s * 1e6
             )),
             Status::Stopped { reason, .. } => Some(reason.clone()),
@@ -135,11 +147,30 @@ impl SimulateResult {
         let s = &o.summary;
         let sh = &o.shape;
         let done = matches!(o.status, Status::Done);
-        let (monitor, at_step, at_t) = match &o.status {
+        // which monitor (or budget: `state-step-budget`, `state-wall-budget`) ended the run, where
+        let (monitor, at_step, at_t, at_state) = match &o.status {
             Status::Unstable {
-                monitor, step, t_s, ..
-            } => (Some(monitor.clone()), Some(*step), Some(*t_s)),
-            _ => (None, None, None),
+                monitor,
+                step,
+                t_s,
+                state,
+                ..
+            } => (Some(monitor.clone()), Some(*step), Some(*t_s), Some(*state)),
+            Status::BudgetExceeded {
+                budget,
+                step,
+                t_s,
+                state,
+                ..
+            } => {
+                let key = if budget == "steps" {
+                    "state-step-budget"
+                } else {
+                    "state-wall-budget"
+                };
+                (Some(key.to_string()), Some(*step), Some(*t_s), Some(*state))
+            }
+            _ => (None, None, None, None),
         };
         let num = |x: f64| if done { finite(x) } else { Value::Null };
         let mut v = json!({
@@ -148,6 +179,7 @@ impl SimulateResult {
             "monitor": monitor,
             "unstable_step": at_step,
             "unstable_t_s": at_t,
+            "unstable_state": at_state,
             "steady": o.steady,
             "time_to_steady_s": o.time_to_steady_s,
             "mce_percent": num(s.mce_percent),

@@ -17,7 +17,11 @@ fn merged(slurm: Option<&JobState>, harness: &RunState) -> String {
         (Some(s), _) if s.is_active() => s.name(),
         (
             _,
-            RunState::Done | RunState::Unstable(_) | RunState::Failed(_) | RunState::Stopped(_),
+            RunState::Done
+            | RunState::Unstable(_)
+            | RunState::BudgetExceeded(_)
+            | RunState::Failed(_)
+            | RunState::Stopped(_),
         ) => harness.name().to_string(),
         (_, RunState::Running(_)) => "running".into(),
         // a task that ended "completed" yet left no run.json should not happen: say what we see
@@ -32,6 +36,7 @@ const ORDER: &[&str] = &[
     "running",
     "done",
     "unstable",
+    "budget_exceeded",
     "failed",
     "stopped",
     "cancelled",

@@ -101,7 +101,12 @@ fn select<'a>(
             RunState::Done => s.done += 1,
             _ if queued => s.queued += 1,
             RunState::Running(_) => s.running_here += 1,
-            RunState::Unstable(_) | RunState::Failed(_) | RunState::Stopped(_) if !retry_failed => {
+            RunState::Unstable(_)
+            | RunState::BudgetExceeded(_)
+            | RunState::Failed(_)
+            | RunState::Stopped(_)
+                if !retry_failed =>
+            {
                 s.recorded += 1
             }
             _ => s.todo.push(r),
