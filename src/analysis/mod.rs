@@ -107,7 +107,23 @@ fn runs_table(dir: &Path) -> Result<LazyFrame> {
     let b = |path: &[&str]| -> Vec<Option<bool>> {
         at(path).into_iter().map(|v| v.as_bool()).collect()
     };
-    let cols = vec![
+    // "k/n": how many of a run's states (the fresh one and every dryness state) were steady
+    let states_steady: Vec<Option<String>> = at(&["summary", "states"])
+        .into_iter()
+        .map(|v| {
+            let st = v.as_array()?;
+            let k = st.iter().filter(|s| s["steady"] == true).count();
+            Some(format!("{k}/{}", st.len()))
+        })
+        .collect();
+    let mut ratio_cols = Vec::new();
+    for l in ["acoustic", "viscous", "spring", "damping", "mass_flux"] {
+        ratio_cols.push(Column::new(
+            format!("dt_over_{l}").into(),
+            f(&["summary", "limits", &format!("{l}_ratio")]),
+        ));
+    }
+    let mut cols = vec![
         Column::new("run_id".into(), s(&["run_id"])),
         Column::new("label".into(), s(&["label"])),
         Column::new("status".into(), s(&["status"])),
@@ -115,6 +131,8 @@ fn runs_table(dir: &Path) -> Result<LazyFrame> {
         Column::new("monitor".into(), s(&["summary", "monitor"])),
         Column::new("unstable_step".into(), f(&["summary", "unstable_step"])),
         Column::new("unstable_t_s".into(), f(&["summary", "unstable_t_s"])),
+        Column::new("unstable_state".into(), f(&["summary", "unstable_state"])),
+        Column::new("states_steady".into(), states_steady),
         Column::new("steady".into(), b(&["summary", "steady"])),
         Column::new(
             "time_to_steady_s".into(),
@@ -163,6 +181,7 @@ fn runs_table(dir: &Path) -> Result<LazyFrame> {
         Column::new("flux_gain".into(), f(&["summary", "limits", "flux_gain"])),
         Column::new("git_rev".into(), s(&["git_rev"])),
     ];
+    cols.extend(ratio_cols);
     Ok(DataFrame::new(recs.len(), cols).map_err(pe)?.lazy())
 }
 

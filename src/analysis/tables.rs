@@ -456,32 +456,35 @@ pub fn stability(out: &Outputs) -> Result<ResultTable> {
     let (df, _) = runs_with_params(out)?;
     let s = |n: &str| strs(&df, n);
     let f = |n: &str| f64s(&df, n);
-    let (ids, labels, status, reason, monitor, binding) = (
+    let (ids, labels, status, reason, monitor, binding, states_steady) = (
         s("run_id")?,
         s("label")?,
         s("status")?,
         s("reason")?,
         s("monitor")?,
         s("limit_binding")?,
+        s("states_steady")?,
     );
-    let (step, t, dt, ratio, flux, steady) = (
+    let (step, t, state, dt, ratio, flux, steady) = (
         f("unstable_step")?,
         f("unstable_t_s")?,
+        f("unstable_state")?,
         f("dt_s")?,
         f("dt_ratio")?,
         f("flux_number")?,
         s("steady")?,
     );
-    let limits: Vec<Vec<Option<f64>>> = [
-        "limit_acoustic_s",
-        "limit_viscous_s",
-        "limit_spring_s",
-        "limit_damping_s",
-        "limit_mass_flux_s",
+    let ratios: Vec<Vec<Option<f64>>> = [
+        "dt_over_acoustic",
+        "dt_over_viscous",
+        "dt_over_spring",
+        "dt_over_damping",
+        "dt_over_mass_flux",
     ]
     .iter()
     .map(|n| f(n))
     .collect::<Result<_>>()?;
+    let whole = |x: Option<f64>| x.map(|x| format!("{x:.0}")).unwrap_or_default();
     let rows = (0..df.height())
         .map(|i| {
             let mut r = vec![
@@ -489,15 +492,12 @@ pub fn stability(out: &Outputs) -> Result<ResultTable> {
                 labels[i].clone().unwrap_or_default(),
                 status[i].clone().unwrap_or_default(),
                 monitor[i].clone().unwrap_or_default(),
-                step[i].map(|x| format!("{x:.0}")).unwrap_or_default(),
+                whole(step[i]),
                 num(t[i]),
+                whole(state[i]),
                 num(dt[i]),
             ];
-            r.extend(
-                limits
-                    .iter()
-                    .map(|l| num(l[i].zip(dt[i]).map(|(l, d)| d / l))),
-            );
+            r.extend(ratios.iter().map(|l| num(l[i])));
             r.push(format!(
                 "{} ({})",
                 num(ratio[i]),
@@ -505,14 +505,15 @@ pub fn stability(out: &Outputs) -> Result<ResultTable> {
             ));
             r.push(num(flux[i]));
             r.push(steady[i].clone().unwrap_or_default());
+            r.push(states_steady[i].clone().unwrap_or_default());
             r.push(reason[i].clone().unwrap_or_default().replace('|', "/"));
             r
         })
         .collect();
     Ok(ResultTable {
         title: "Stability".into(),
-        description: "Per run its status, the monitor that ended it (step and simulated time), dt and its ratio to each time-step limit (acoustic, viscous, spring, damping, mass flux) and to the smallest, the flux number S, and whether it reached steady state.".into(),
-        header: ["run_id", "label", "status", "monitor", "step", "t (s)", "dt (s)", "dt/acoustic", "dt/viscous", "dt/spring", "dt/damping", "dt/mass flux", "dt/smallest", "S", "steady", "reason"].map(String::from).to_vec(),
+        description: "Per run its status (done, unstable, budget_exceeded, failed, stopped), the monitor or budget that ended it with the step, simulated time and state (0: the inflation to fresh), dt and its ratio to each time-step limit of physics.md 2.14 (acoustic, viscous, spring, damping, mass flux) and to the smallest, the flux number S = t_acoustic / tau_flux, whether the inflation reached steady state, and how many of the run's states did. The damping ratio is not a limit when the damping is integrated exactly (the default), so it is left out of the smallest.".into(),
+        header: ["run_id", "label", "status", "monitor", "step", "t (s)", "state", "dt (s)", "dt/acoustic", "dt/viscous", "dt/spring", "dt/damping", "dt/mass flux", "dt/smallest", "S", "steady", "states steady", "reason"].map(String::from).to_vec(),
         rows,
     })
 }
