@@ -365,6 +365,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
             h: vec![p.smoothing_length_m; nf],
             rho0: vec![d.rho_nominal_kg_m3; nf],
             vol0: vec![d.fluid_particle_mass_kg / d.rho_nominal_kg_m3; nf],
+            grad_corr: Vec::new(),
             cell: per_cell(nf1).collect(),
         },
         cells: (0..n_cells)
@@ -454,6 +455,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
         },
         h0: p.smoothing_length_m,
         h_update: p.h_update,
+        kernel_gradient: p.kernel_gradient,
         flux: vec![
             CellFlux {
                 on: false,
@@ -463,6 +465,8 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
                 transferred: 0.0,
                 drain_to: None,
                 drain_drive: p.drain_drive_pa,
+                last_rate: 0.0,
+                sign_flips: 0,
             };
             n_cells
         ],
@@ -593,6 +597,7 @@ pub fn inflation_config(p: &Params, b: &Built) -> InflationConfig {
             monitor_every: p.monitor_every,
             ke_max: p.ke_blowup_fraction * 0.5 * total_mass * b.derived.sound_speed_m_s.powi(2),
             min_wall_fluid: p.penetration_fraction * b.r0_m,
+            flux_flips_max: p.flux_flips,
             escape_max: p.escape_max,
             self_intersection_max: p.self_intersection_max,
             self_intersection_every: p.self_intersection_every,

@@ -297,7 +297,7 @@ fn net_force_on_an_isolated_cell_is_zero_to_round_off() {
 
 #[test]
 fn fused_pressure_viscosity_pass_equals_the_two_terms() {
-    for h_spread in [0.0, 0.2] {
+    for (h_spread, corrected) in [(0.0, false), (0.2, false), (0.2, true)] {
         let mut s = jittered();
         let mut rng = SplitMix64::new(9);
         for v in &mut s.state.fluid.v_pred {
@@ -311,6 +311,10 @@ fn fused_pressure_viscosity_pass_equals_the_two_terms() {
         s.uniform_inv_h = cellsph::model::sph::uniform_inv_h(&s.state.fluid.h);
         s.state.fluid.rho = cellsph::model::sph::density(&s.state.fluid, &s.nb, s.kernel);
         cellsph::model::sph::pressure_into(&mut s.state.fluid, s.eos);
+        if corrected {
+            let u = s.uniform_inv_h;
+            cellsph::model::sph::gradient_correction(&mut s.state.fluid, &s.nb, s.kernel, u);
+        }
         let (mu, eta2) = (1e-3, 0.01);
         let fused = forces_of(&s, &SphPressureViscosity { mu, eta2 });
         let mut sum = forces_of(&s, &SphPressure);
@@ -340,4 +344,74 @@ fn one_pass_density_and_pressure_equal_the_two_passes_exactly() {
     assert_eq!(one.rho, two.rho);
     assert_eq!(one.p, two.p);
     assert_eq!(one.p_rho2, two.p_rho2);
+}
+
+/// The jittered cell at rest with its densities and the renormalisation matrices.
+fn corrected() -> System {
+    let mut s = jittered();
+    let f = &mut s.state.fluid;
+    f.rho = cellsph::model::sph::density(f, &s.nb, s.kernel);
+    cellsph::model::sph::gradient_correction(f, &s.nb, s.kernel, None);
+    s
+}
+
+#[test]
+fn the_renormalised_gradient_of_a_linear_field_is_exact() {
+    let s = corrected();
+    let f = &s.state.fluid;
+    let (a, b) = (DVec3::new(3.0, -1.5, 0.7), 2.0);
+    let field = |x: DVec3| a.dot(x) * 1e5 + b;
+    let (mut worst_plain, mut worst_corr, mut corrected_particles) = (0.0f64, 0.0f64, 0);
+    for i in 0..f.x.len() {
+        let (mut plain, mut corr) = (DVec3::ZERO, DVec3::ZERO);
+        for &j in s.nb.ff.of(i) {
+            let j = j as usize;
+            let d = f.x[i] - f.x[j];
+            let inv_h = 2.0 / (f.h[i] + f.h[j]);
+            let grad = s.kernel.dw_over_r(d.length(), inv_h) * d;
+            let w = f.m[j] / f.rho[j] * (field(f.x[j]) - field(f.x[i]));
+            plain += w * grad;
+            corr += w * (f.grad_corr[i] * grad);
+        }
+        let exact = a * 1e5;
+        worst_plain = worst_plain.max((plain - exact).length() / exact.length());
+        if f.grad_corr[i] != glam::DMat3::IDENTITY {
+            corrected_particles += 1;
+            worst_corr = worst_corr.max((corr - exact).length() / exact.length());
+        }
+    }
+    assert!(
+        corrected_particles > f.x.len() * 9 / 10,
+        "{corrected_particles}"
+    );
+    assert!(worst_corr < 1e-9, "renormalised: {worst_corr:e}");
+    assert!(
+        worst_plain > 0.1,
+        "the plain gradient is not exact here: {worst_plain:e}"
+    );
+}
+
+#[test]
+fn the_renormalised_pressure_force_conserves_momentum() {
+    let mut s = corrected();
+    let mut rng = SplitMix64::new(5);
+    for p in &mut s.state.fluid.p_rho2 {
+        *p = 0.2 + rng.uniform();
+    }
+    let f = forces_of(&s, &SphPressure);
+    let net: DVec3 = f.fluid.iter().copied().sum();
+    let scale: f64 = f.fluid.iter().map(|v| v.length()).sum();
+    assert!(scale > 0.0);
+    assert!(net.length() < 1e-12 * scale, "net {net} of {scale:e}");
+    // and it is not the plain force
+    let corr = std::mem::take(&mut s.state.fluid.grad_corr);
+    let g = forces_of(&s, &SphPressure);
+    s.state.fluid.grad_corr = corr;
+    assert!(
+        f.fluid
+            .iter()
+            .zip(&g.fluid)
+            .any(|(a, b)| (*a - *b).length() > 1e-3 * a.length()),
+        "the correction changes the force"
+    );
 }

@@ -170,3 +170,42 @@ fn a_state_past_its_step_or_wall_clock_budget_is_over_budget() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_flux_changing_sign_every_step_is_caught() {
+    let (mut s, th) = healthy();
+    assert_eq!(th.flux_flips_max, 20);
+    s.flux[0].sign_flips = 19;
+    assert_eq!(monitors::flux_oscillation(&s.flux, th.flux_flips_max), None);
+    s.flux[0].sign_flips = 20;
+    let i = monitors::flux_oscillation(&s.flux, th.flux_flips_max).expect("oscillating");
+    assert_eq!(i.monitor, "flux_oscillation");
+    assert!(matches!(
+        Watch::start(&th, 0, None).check(&s, 0),
+        Some(Status::Unstable { monitor, .. }) if monitor == "flux_oscillation"
+    ));
+}
+
+#[test]
+fn a_flux_update_past_its_gain_bound_ends_unstable_by_flux_oscillation() {
+    use cellsph::manifest::resolve::{Protocol, Scene};
+    use cellsph::runner::single;
+    // flux gain dt K rho L_p A / M = 2.24 at L_p = 7e-4 (stable below 2): the mass overshoots
+    // every step (at a gain of 3.2 the kinetic energy blows up first)
+    let mut p = crate::common::small_params(200, 250);
+    p.relax_time_s = 1e-6;
+    p.max_time_s = 10e-6;
+    p.permeability_m_per_pa_s = 7e-4;
+    let r = single::run(&p, Scene::Single, Protocol::Inflation, 1, &mut |_, _| true).unwrap();
+    assert!(r.limits.flux_gain > 2.0, "{}", r.limits.flux_gain);
+    assert_eq!(r.status_name(), "unstable", "{:?}", r.reason());
+    assert!(
+        r.reason().unwrap().starts_with("flux_oscillation:"),
+        "{:?}",
+        r.reason()
+    );
+    // the same cell at L_p = 2.5e-4 (gain 0.8) passes: it rings, but over many steps
+    p.permeability_m_per_pa_s = 2.5e-4;
+    let r = single::run(&p, Scene::Single, Protocol::Inflation, 1, &mut |_, _| true).unwrap();
+    assert_eq!(r.status_name(), "done", "{:?}", r.reason());
+}

@@ -74,6 +74,12 @@ impl System {
                 let before = s.fluid_mass(c);
                 mass_transfer::distribute(&mut s.fluid, s.cells[c].fluid.clone(), rate * dt);
                 flux.transferred += s.fluid_mass(c) - before;
+                flux.sign_flips = if rate * flux.last_rate < 0.0 {
+                    flux.sign_flips + 1
+                } else {
+                    0
+                };
+                flux.last_rate = rate;
             }
         }
         self.mark("kick, drift, mass transfer");

@@ -5,6 +5,10 @@
 //! - `kinetic_energy`: kinetic energy above a fraction of (1/2) M c_s^2 (the fluid moving at a
 //!   sizeable fraction of the sound speed is a blow-up, not physics at this scale);
 //! - `penetration`: a wall-fluid pair closer than a fraction of r_0 (the LJ wall is failing);
+//! - `flux_oscillation`: a cell's osmotic flux changing sign `flux-flips` steps in a row (the
+//!   explicit flux update past its gain bound overshoots every step and rings at MPa long before
+//!   the kinetic energy grows; a mean-pressure bound cannot tell it from the 1-1.5 MPa a coarse
+//!   cell reaches legitimately under the wall contraction);
 //! - `escape`: more than `escape-max` fluid particles outside their cell's wall (confirmed by the
 //!   winding number);
 //! - `self_intersection`: more than `self-intersection-max` wall bonds passing through a wall
@@ -14,6 +18,7 @@
 //! watch.rs runs them at their cadences, with the per-state budgets.
 
 use crate::model::state::State;
+use crate::model::system::CellFlux;
 use crate::model::topology::WallTopology;
 use crate::model::verlet::Neighbourhood;
 use glam::DVec3;
@@ -32,6 +37,8 @@ pub struct Thresholds {
     pub ke_max: f64,
     /// Closest allowed wall-fluid distance [m].
     pub min_wall_fluid: f64,
+    /// Steps in a row of a flux changing sign before it counts as oscillating.
+    pub flux_flips_max: u64,
     /// Fluid particles allowed outside their wall.
     pub escape_max: usize,
     /// Wall bonds allowed through a wall triangle.
@@ -121,6 +128,20 @@ pub fn kinetic_energy(s: &State, ke_max: f64) -> Option<Instability> {
     (ke > ke_max).then(|| Instability {
         monitor: "kinetic_energy",
         detail: format!("kinetic energy {ke:.3e} J above the bound {ke_max:.3e} J"),
+    })
+}
+
+/// A cell whose osmotic flux has changed sign at least `max` steps in a row.
+pub fn flux_oscillation(flux: &[CellFlux], max: u64) -> Option<Instability> {
+    flux.iter().enumerate().find_map(|(c, f)| {
+        (f.sign_flips >= max).then(|| Instability {
+            monitor: "flux_oscillation",
+            detail: format!(
+                "the flux of cell {c} changed sign {} steps in a row (bound {max}): the explicit \
+                 flux update is past its gain bound (stable only while dt K rho L_p A / M < 2)",
+                f.sign_flips
+            ),
+        })
     })
 }
 

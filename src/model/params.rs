@@ -155,6 +155,16 @@ choice_enum!(
 );
 
 choice_enum!(
+    /// Kernel gradient of the SPH pressure force (physics.md 0.8).
+    KernelGradient {
+        /// grad_i W_ij as it is (the seed's model).
+        Standard = "standard",
+        /// Renormalised (Bonet & Lok 1999): L_i grad_i W_ij with L_i = (sum_j V_j grad_i W_ij (x_j - x_i)^T)^-1, so the gradient of a linear field is exact whatever the neighbour count; the pair uses (L_i + L_j)/2, which keeps it antisymmetric and momentum conserved.
+        Renormalised = "renormalised",
+    }
+);
+
+choice_enum!(
     /// Wall spring constant from G and t (physics.md 2.6, critical).
     SpringModel {
         /// Option A: triangular network, k_s = 4 G t / sqrt(3).
@@ -368,6 +378,8 @@ params! {
     // ---- choices of physics.md ------------------------------------------------------------
     /// SPH kernel: cubic_spline (default, physics.md 2.1) or wendland.
     kernel: KernelKind = KernelKind::CubicSpline, "kernel", "-";
+    /// Kernel gradient of the pressure force: standard (the seed's) or renormalised, whose consistency does not hinge on the neighbour count (physics.md 0.8: the MCE minimum at 6.8 um is a cancellation) [CHOICE].
+    kernel_gradient: KernelGradient = KernelGradient::Standard, "kernel-gradient", "-";
     /// EOS reference density: calibrated after the relaxation (default), nominal or per_particle (physics.md 2.3).
     rho0_mode: Rho0Mode = Rho0Mode::Calibrated, "rho0-mode", "-";
     /// Spring constant from G and t: triangular (A, default), shear (B) or young (C) (physics.md 2.6).
@@ -499,6 +511,8 @@ params! {
     ke_blowup_fraction: f64 = 1e-2, "ke-blowup", "-";
     /// Unstable when a wall-fluid pair comes closer than this fraction of r_0.
     penetration_fraction: f64 = 0.5, "penetration-fraction", "r_0";
+    /// Unstable when a cell's osmotic flux dM/dt changes sign this many steps in a row: the explicit flux update past its gain bound overshooting every step (physics.md 0.5 item 6), which rings at MPa without tripping any other monitor.
+    flux_flips: u64 = 20, "flux-flips", "steps";
     /// Unstable when more fluid particles than this are outside their cell's wall (winding number below 1/2).
     escape_max: usize = 0, "escape-max", "particles";
     /// Unstable when more wall bonds than this pass through a wall triangle (the wall crossing itself, or another cell's wall, while it wrinkles).

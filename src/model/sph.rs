@@ -10,7 +10,7 @@ use crate::model::kernel::Kernel;
 use crate::model::params::KernelKind;
 use crate::model::state::FluidState;
 use crate::model::verlet::Neighbourhood;
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 
 /// Summation density of every fluid particle.
@@ -119,6 +119,54 @@ fn density_pressure_pass(
             *out = s;
             *p = eos.pressure(s, rho0[i]);
             *pr2 = *p / (s * s);
+        });
+}
+
+/// The renormalisation matrices of the kernel gradient (Bonet & Lok 1999; physics.md 0.8):
+///
+///   L_i = ( sum_j V_j grad_i W_ij (x_j - x_i)^T )^-1,   V_j = m_j / rho_j   [-]
+///
+/// over i's fluid neighbours, so that sum_j V_j (f_j - f_i) L_i grad_i W_ij is the exact gradient
+/// of any linear field f. Where the sum is near singular (a particle with too few neighbours, or
+/// all of them in a plane: det below 1e-3 of the full-neighbourhood value 1) L_i is the identity.
+pub fn gradient_correction(
+    f: &mut FluidState,
+    nb: &Neighbourhood,
+    kernel: Kernel,
+    uniform: Option<f64>,
+) {
+    let FluidState {
+        x,
+        m,
+        h,
+        rho,
+        grad_corr,
+        ..
+    } = f;
+    let (x, m, h, rho) = (&*x, &*m, &*h, &*rho);
+    grad_corr.resize(x.len(), DMat3::IDENTITY);
+    grad_corr
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, out)| {
+            let (xi, hi) = (x[i], h[i]);
+            let mut mat = DMat3::ZERO;
+            for &j in nb.ff.of(i) {
+                let j = j as usize;
+                let d = xi - x[j];
+                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
+                // grad_i W_ij = g d, and x_j - x_i = -d
+                let g = kernel.dw_over_r(d.length(), inv_h);
+                let v = m[j] / rho[j];
+                mat -= DMat3::from_cols(d * d.x, d * d.y, d * d.z) * (v * g);
+            }
+            let det = mat.determinant();
+            *out = if det.is_finite() && det > 1e-3 {
+                mat.inverse()
+            } else {
+                DMat3::IDENTITY
+            };
         });
 }
 

@@ -38,6 +38,9 @@ pub struct FluidState {
     pub rho0: Vec<f64>,
     /// Particle volume m/rho when h was h_0, for the h update [m^3].
     pub vol0: Vec<f64>,
+    /// Renormalisation matrix L_i of the kernel gradient (`kernel-gradient = renormalised`;
+    /// empty with the standard gradient) [-].
+    pub grad_corr: Vec<glam::DMat3>,
     pub cell: Vec<u32>,
 }
 

@@ -5,7 +5,7 @@
 use crate::model::forces::{Ctx, ForceTerm, Forces};
 use crate::model::kernel::Kernel;
 use crate::model::measure;
-use crate::model::params::HUpdate;
+use crate::model::params::{HUpdate, KernelGradient};
 use crate::model::sph;
 use crate::model::state::State;
 use crate::model::topology::WallTopology;
@@ -30,6 +30,11 @@ pub struct CellFlux {
     pub drain_to: Option<f64>,
     /// The constant drive Psi_d of the drain [Pa].
     pub drain_drive: f64,
+    /// The last step's osmotic-law rate dM/dt [kg/s], and for how many steps in a row it has
+    /// changed sign: the explicit update past its gain bound (physics.md 0.5 item 6) overshoots
+    /// every step, while a stable one rings over hundreds of steps at the slowest.
+    pub last_rate: f64,
+    pub sign_flips: u64,
 }
 
 pub struct System {
@@ -45,6 +50,8 @@ pub struct System {
     pub eos: sph::Eos,
     pub h0: f64,
     pub h_update: HUpdate,
+    /// Standard or renormalised kernel gradient in the pressure force.
+    pub kernel_gradient: KernelGradient,
     pub flux: Vec<CellFlux>,
     /// Per cell, from the last force evaluation: mass-weighted mean pressure [Pa] and wall area [m^2].
     pub mean_pressure: Vec<f64>,
@@ -111,6 +118,15 @@ impl System {
                 self.eos,
             );
             self.mark("density and pressure");
+            if self.kernel_gradient == KernelGradient::Renormalised {
+                sph::gradient_correction(
+                    &mut self.state.fluid,
+                    &self.nb,
+                    self.kernel,
+                    self.uniform_inv_h,
+                );
+                self.mark("kernel gradient correction");
+            }
         }
         let mut forces = std::mem::take(&mut self.forces);
         forces.clear();

@@ -43,6 +43,7 @@ impl<'a> Watch<'a> {
         let every = |n: usize| steps_done.is_multiple_of(n as u64);
         let bad = if every(th.monitor_every) {
             monitors::check(s, topo, &sys.nb, th)
+                .or_else(|| monitors::flux_oscillation(&sys.flux, th.flux_flips_max))
         } else {
             None
         };

@@ -137,6 +137,7 @@ impl DamBreak {
                 h: vec![h; nf],
                 rho0: vec![RHO0; nf],
                 vol0: vec![m / RHO0; nf],
+                grad_corr: Vec::new(),
                 cell: vec![0; nf],
             },
             cells: vec![CellRange {
@@ -183,6 +184,7 @@ impl DamBreak {
             },
             h0: h,
             h_update: HUpdate::Off,
+            kernel_gradient: crate::model::params::KernelGradient::Standard,
             flux: Vec::new(),
             mean_pressure: vec![0.0],
             wall_area: vec![0.0],

@@ -7,6 +7,10 @@
 //! Both need the same r_ij and (1/r) dW/dr per pair, and a pair's neighbour data is loaded once
 //! instead of twice, so a scene with both terms on uses this one. The two single-term files stay
 //! the reference: a test holds this pass equal to their sum. Units as there: N.
+//!
+//! With `kernel-gradient = renormalised` the pressure part uses (L_i + L_j)/2 grad_i W_ij
+//! (sph::gradient_correction); the viscosity keeps the plain kernel (its Morris form is a
+//! Laplacian estimate, not a gradient).
 
 use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
 use crate::model::kernel::Kernel;
@@ -23,9 +27,10 @@ pub struct SphPressureViscosity {
 impl SphPressureViscosity {
     /// The pass with the kernel known at compile time (so its `match` folds away).
     #[inline(always)]
-    fn pass(&self, ctx: &Ctx, out: &mut Forces, k: Kernel) {
+    fn pass<const CORR: bool>(&self, ctx: &Ctx, out: &mut Forces, k: Kernel) {
         let f = &ctx.state.fluid;
         let (x, v, m, rho, pr, h) = (&f.x, &f.v_pred, &f.m, &f.rho, &f.p_rho2, &f.h);
+        let corr = &f.grad_corr;
         let ff = &ctx.nb.ff;
         let (two_mu, eta2) = (2.0 * self.mu, self.eta2);
         let uniform = ctx.uniform_inv_h;
@@ -39,7 +44,12 @@ impl SphPressureViscosity {
                 let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
                 // zero beyond the support; (1/r) dW/dr is finite at r = 0
                 let g = k.dw_over_r(r2.sqrt(), inv_h);
-                acc_p -= (m[j] * (pri + pr[j]) * g) * d;
+                let dp = if CORR {
+                    0.5 * (corr[i] * d + corr[j] * d)
+                } else {
+                    d
+                };
+                acc_p -= (m[j] * (pri + pr[j]) * g) * dp;
                 let xdw = r2 * g;
                 acc_v += (m[j] / rho[j] * xdw / (r2 + eta2 / (inv_h * inv_h))) * (vi - v[j]);
             }
@@ -70,9 +80,16 @@ impl ForceTerm for SphPressureViscosity {
         }
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
-        match ctx.kernel.kind {
-            KernelKind::CubicSpline => self.pass(ctx, out, Kernel::new(KernelKind::CubicSpline)),
-            KernelKind::Wendland => self.pass(ctx, out, Kernel::new(KernelKind::Wendland)),
+        let corr = !ctx.state.fluid.grad_corr.is_empty();
+        let (cubic, wendland) = (
+            Kernel::new(KernelKind::CubicSpline),
+            Kernel::new(KernelKind::Wendland),
+        );
+        match (ctx.kernel.kind, corr) {
+            (KernelKind::CubicSpline, false) => self.pass::<false>(ctx, out, cubic),
+            (KernelKind::CubicSpline, true) => self.pass::<true>(ctx, out, cubic),
+            (KernelKind::Wendland, false) => self.pass::<false>(ctx, out, wendland),
+            (KernelKind::Wendland, true) => self.pass::<true>(ctx, out, wendland),
         }
     }
 }

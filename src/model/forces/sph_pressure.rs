@@ -5,6 +5,9 @@
 //! with h_ij = (h_i + h_j)/2. Units: m [kg], P [Pa], rho [kg/m^3], grad W [1/m^4] -> N.
 //! Symmetric in i, j, so it conserves momentum pairwise. Wall particles do not enter (the seed's
 //! `ii` subscripts): the wall acts on the fluid only through the LJ terms.
+//!
+//! With `kernel-gradient = renormalised`, grad_i W_ij becomes (L_i + L_j)/2 grad_i W_ij
+//! (sph::gradient_correction): still antisymmetric in i, j, so momentum is still conserved.
 
 use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
 use glam::DVec3;
@@ -36,6 +39,7 @@ impl ForceTerm for SphPressure {
         let k = ctx.kernel;
         let ff = &ctx.nb.ff;
         let uniform = ctx.uniform_inv_h;
+        let corr = &f.grad_corr;
         gather(&mut out.fluid, |i| {
             let mut acc = DVec3::ZERO;
             for &j in ff.of(i) {
@@ -45,7 +49,12 @@ impl ForceTerm for SphPressure {
                 let inv_h = uniform.unwrap_or_else(|| 2.0 / (h[i] + h[j]));
                 // the kernel vanishes beyond the support and its (1/r) dW/dr is finite at r = 0
                 let g = k.dw_over_r(r2.sqrt(), inv_h);
-                acc -= (m[j] * (pr[i] + pr[j]) * g) * d;
+                let dp = if corr.is_empty() {
+                    d
+                } else {
+                    0.5 * (corr[i] * d + corr[j] * d)
+                };
+                acc -= (m[j] * (pr[i] + pr[j]) * g) * dp;
             }
             m[i] * acc
         });
