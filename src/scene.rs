@@ -29,7 +29,9 @@ use crate::model::limits::{LimitInputs, Limits};
 use crate::model::monitors::Thresholds;
 use crate::model::morton;
 use crate::model::neighbours::PairList;
-use crate::model::params::{DampingIntegration, FluidTension, Params, WallWallMode, WcModel};
+use crate::model::params::{
+    DampingIntegration, FluidTension, HScaling, Params, WallWallMode, WcModel,
+};
 use crate::model::sph;
 use crate::model::state::{CellRange, FluidState, State, WallState};
 use crate::model::system::{CellFlux, System};
@@ -328,6 +330,11 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
             p.cell_radius_m * 1e6
         )]);
     }
+    // from here on h is the one the run uses (scaled with the resolution if asked)
+    let p = &Params {
+        smoothing_length_m: smoothing_length(p, r_out),
+        ..p.clone()
+    };
     // Morton order, so the fluid pair loops read neighbours near in memory
     let xf = fluid_shells(p.n_fluid, r_out, p.seed);
     let xf = morton::apply(&xf, &morton::order(&xf, 2.0 * p.smoothing_length_m));
@@ -523,16 +530,36 @@ pub fn limits(p: &Params, d: &Derived, lambda_max: f64) -> Limits {
     })
 }
 
-/// The limits before a scene is built: only the wall mesh is made (for its lambda_max), which is
-/// what `harness expand` checks every run of a grid with.
+/// The limits before a scene is built: only the wall mesh is made (for its lambda_max and the h
+/// a scaled smoothing length takes), which is what `harness expand` checks every run of a grid
+/// with.
 pub fn limits_from_mesh(p: &Params) -> Limits {
     let mesh = Mesh::fibonacci_sphere(p.n_wall, p.cell_radius_m);
     let topo = WallTopology::from_mesh(&mesh, &mesh.vertices);
+    let r_out = p.cell_radius_m - p.wall_fluid_r0_edges * mesh.mean_edge();
+    let p = &Params {
+        smoothing_length_m: smoothing_length(p, r_out),
+        ..p.clone()
+    };
     limits(
         p,
         &Derived::new(p),
         topo.laplacian_lambda_max(mesh.vertices.len()),
     )
+}
+
+/// The initial smoothing length h_0 [m]: `smoothing-length`, or under
+/// `smoothing-length-scaling = neighbours` h-factor x (V / N_f)^(1/3) with V = 4/3 pi r_out^3 the
+/// sphere the fluid is placed in (physics.md 0.8: 0.8954 keeps about 18 neighbours).
+pub fn smoothing_length(p: &Params, r_out: f64) -> f64 {
+    match p.smoothing_length_scaling {
+        HScaling::Fixed => p.smoothing_length_m,
+        HScaling::Neighbours if p.n_fluid > 0 && r_out > 0.0 => {
+            let v = 4.0 / 3.0 * std::f64::consts::PI * r_out.powi(3);
+            p.h_factor * (v / p.n_fluid as f64).cbrt()
+        }
+        HScaling::Neighbours => p.smoothing_length_m,
+    }
 }
 
 fn bonded_rows(topo: &WallTopology, n_wall: usize) -> PairList {
@@ -607,6 +634,7 @@ pub fn inflation_config(p: &Params, b: &Built) -> InflationConfig {
         boundary_fraction: p.boundary_fraction,
         silhouette_pixels: p.silhouette_pixels,
         rho0_mode: p.rho0_mode,
+        fixed_window_at: p.mce_window_at_s,
         rho_nominal: b.derived.rho_nominal_kg_m3,
         turgor: p.turgor_pa,
     }

@@ -5,6 +5,7 @@ mod analysis;
 mod cli;
 mod common;
 mod dam_break;
+mod experiments;
 mod forces;
 mod harness;
 mod inflation;

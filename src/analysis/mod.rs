@@ -140,6 +140,11 @@ fn runs_table(dir: &Path) -> Result<LazyFrame> {
         ),
         Column::new("mce_percent".into(), f(&["summary", "mce_percent"])),
         Column::new(
+            "mce_fixed_window_percent".into(),
+            f(&["summary", "mce_fixed_window_percent"]),
+        ),
+        Column::new("inflated".into(), b(&["summary", "inflated"])),
+        Column::new(
             "mean_pressure_pa".into(),
             f(&["summary", "mean_pressure_pa"]),
         ),

@@ -156,13 +156,20 @@ pub fn mce(out: &Outputs) -> Result<ResultTable> {
     })
 }
 
-/// MCE against one swept parameter: mean, min and max MCE and mean wall time per value.
-pub fn mce_by_parameter(out: &Outputs, param: &str) -> Result<ResultTable> {
+/// MCE against one swept parameter: mean, min and max MCE and mean wall time per value, for
+/// each combination of the `modes` (varying parameters that name a variant, such as
+/// `kernel-gradient`: averaging over them would mix studies). The rows start with the modes'
+/// values, then the parameter's; the value of smallest |MCE| is marked within each combination.
+pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<ResultTable> {
     let (df, _) = runs_with_params(out)?;
+    let mut keys: Vec<Expr> = modes.iter().map(|m| col(m.as_str())).collect();
+    keys.push(col(param));
+    let mut order: Vec<&str> = modes.iter().map(String::as_str).collect();
+    order.push(param);
     let grouped = df
         .lazy()
         .filter(col("status").eq(lit("done")))
-        .group_by([col(param)])
+        .group_by(keys)
         .agg([
             col("mce_percent").mean().alias("mce_mean"),
             col("mce_percent").min().alias("mce_min"),
@@ -170,10 +177,18 @@ pub fn mce_by_parameter(out: &Outputs, param: &str) -> Result<ResultTable> {
             col("wall_seconds").mean().alias("wall_mean"),
             col("run_id").count().alias("runs"),
         ])
-        .sort([param], SortMultipleOptions::default());
+        .sort(order, SortMultipleOptions::default());
     let g = collect(grouped)?;
     let key = param.trim_start_matches("p_").replace('_', "-");
     let vals = f64s(&g, param)?;
+    let mode_vals: Vec<Vec<Option<String>>> =
+        modes.iter().map(|m| strs(&g, m)).collect::<Result<_>>()?;
+    let mode_of = |i: usize| -> Vec<String> {
+        mode_vals
+            .iter()
+            .map(|c| c[i].clone().unwrap_or_default())
+            .collect()
+    };
     let (mean, min, max, wall, n) = (
         f64s(&g, "mce_mean")?,
         f64s(&g, "mce_min")?,
@@ -181,43 +196,61 @@ pub fn mce_by_parameter(out: &Outputs, param: &str) -> Result<ResultTable> {
         f64s(&g, "wall_mean")?,
         f64s(&g, "runs")?,
     );
-    let best = (0..g.height())
-        .filter_map(|i| mean[i].map(|m| (i, m.abs())))
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(i, _)| i);
+    let best = |i: usize| {
+        (0..g.height())
+            .filter(|&k| mode_of(k) == mode_of(i))
+            .filter_map(|k| mean[k].map(|m| (k, m.abs())))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k)
+            == Some(i)
+    };
     let rows = (0..g.height())
         .map(|i| {
-            vec![
+            let mut r = mode_of(i);
+            r.extend([
                 num(vals[i]),
                 format!(
                     "{}{}",
                     num(mean[i]),
-                    if Some(i) == best {
-                        " (smallest abs MCE)"
-                    } else {
-                        ""
-                    }
+                    if best(i) { " (smallest abs MCE)" } else { "" }
                 ),
                 num(min[i]),
                 num(max[i]),
                 num(wall[i]),
                 n[i].map(|x| format!("{x:.0}")).unwrap_or_default(),
-            ]
+            ]);
+            r
         })
         .collect();
+    let mut header: Vec<String> = modes
+        .iter()
+        .map(|m| m.trim_start_matches("p_").replace('_', "-"))
+        .collect();
+    header.extend([
+        key.clone(),
+        "MCE mean (%)".into(),
+        "MCE min (%)".into(),
+        "MCE max (%)".into(),
+        "wall mean (s)".into(),
+        "runs".into(),
+    ]);
     Ok(ResultTable {
         title: format!("MCE against {key}"),
-        description: format!(
-            "The MCE of the runs that ended done, grouped by {key}, with the value of smallest |MCE| marked."
-        ),
-        header: vec![
-            key,
-            "MCE mean (%)".into(),
-            "MCE min (%)".into(),
-            "MCE max (%)".into(),
-            "wall mean (s)".into(),
-            "runs".into(),
-        ],
+        description: if modes.is_empty() {
+            format!(
+                "The MCE of the runs that ended done, grouped by {key}, with the value of smallest |MCE| marked."
+            )
+        } else {
+            format!(
+                "The MCE of the runs that ended done, grouped by {} and {key}, with the value of smallest |MCE| marked in each group.",
+                modes
+                    .iter()
+                    .map(|m| m.trim_start_matches("p_").replace('_', "-"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        },
+        header,
         rows,
     })
 }
@@ -526,6 +559,8 @@ pub fn paper(
 ) -> Result<Option<ResultTable>> {
     let (df, varying) = runs_with_params(out)?;
     let mce = f64s(&df, "mce_percent")?;
+    let fixed = f64s(&df, "mce_fixed_window_percent")?;
+    let inflated = strs(&df, "inflated")?;
     let status = strs(&df, "status")?;
     let col_of = |n: &str| -> Result<Option<Vec<Option<f64>>>> {
         if df.get_column_names().iter().any(|c| c.as_str() == n) {
@@ -569,9 +604,15 @@ pub fn paper(
         if matches.is_empty() {
             continue;
         }
+        // Table 2 is a reading at a fixed time after the relaxation (physics.md 0.8)
+        let table2 = study == "permeability";
         let ours: Vec<String> = matches
             .iter()
             .map(|&i| match status[i].as_deref() {
+                Some("done") if table2 && inflated[i].as_deref() == Some("false") => {
+                    "not inflated".to_string()
+                }
+                Some("done") if table2 => num(fixed[i]),
                 Some("done") => num(mce[i]),
                 other => other.unwrap_or("").to_string(),
             })
@@ -587,7 +628,7 @@ pub fn paper(
     }
     Ok((!rows.is_empty()).then(|| ResultTable {
         title: "The paper's numbers beside ours".into(),
-        description: "Published model results (seed Table 2 and sections 3.1-3.2) beside this experiment's runs with the same parameter value (our MCE in %, or the run's status).".into(),
+        description: "Published model results (seed Table 2 and sections 3.1-3.2) beside this experiment's runs with the same parameter value: our MCE in % (for the permeability, Table 2's reading: the MCE over the window ending `mce-window-at` after the relaxation, and \"not inflated\" below `inflated-fraction` of turgor there), or the run's status.".into(),
         header: ["study", "parameter", "value", "metric", "paper", "ours"].map(String::from).to_vec(),
         rows,
     }))

@@ -29,6 +29,8 @@ pub struct InflationConfig {
     pub rho0_mode: Rho0Mode,
     pub rho_nominal: f64,
     pub turgor: f64,
+    /// End of the fixed MCE window after the relaxation [s] (`mce-window-at`).
+    pub fixed_window_at: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -144,6 +146,9 @@ pub struct Outcome {
     pub rho0_kg_m3: f64,
     pub steps: u64,
     pub simulated_s: f64,
+    /// Window means over the fixed window ending `mce-window-at` after the relaxation (None
+    /// when the run ended before it).
+    pub fixed_window: Option<Summary>,
 }
 
 /// Sets the EOS reference density from the current summation densities (physics.md 2.3) and the
@@ -362,7 +367,7 @@ pub fn run(
                 break;
             }
             let t_in = sys.state.t - inflate_start;
-            if all_steady && t_in >= cfg.min_time {
+            if all_steady && t_in >= cfg.min_time && t_in >= cfg.fixed_window_at {
                 steady = true;
                 time_to_steady = Some(t_in);
                 break;
@@ -385,6 +390,19 @@ pub fn run(
     } else {
         window
     };
+    // the fixed window: samples of the inflation ending cfg.fixed_window_at after the relaxation
+    let at = inflate_start + cfg.fixed_window_at;
+    let fixed: Vec<Sample> = history
+        .iter()
+        .filter(|s| {
+            s.phase == Phase::Inflate
+                && s.t_s <= at * (1.0 + 1e-12)
+                && at - s.t_s <= cfg.window * (1.0 + 1e-9)
+        })
+        .cloned()
+        .collect();
+    let fixed_window =
+        (matches!(status, Status::Done) && t_end >= at * (1.0 - 1e-12)).then(|| summarise(&fixed));
     let shape = if matches!(status, Status::Done) {
         measure::shape(
             &sys.state.wall.x,
@@ -411,5 +429,6 @@ pub fn run(
         rho0_kg_m3: rho0.iter().sum::<f64>() / n_cells.max(1) as f64,
         steps: sys.state.step - start_step,
         simulated_s: sys.state.t,
+        fixed_window,
     }
 }

@@ -155,6 +155,16 @@ choice_enum!(
 );
 
 choice_enum!(
+    /// Where the smoothing length comes from (physics.md 0.8: a resolution study must say).
+    HScaling {
+        /// h = `smoothing-length` at every resolution (the paper's Fig. 5: then a resolution study is the h study in disguise).
+        Fixed = "fixed",
+        /// h = `h-factor` x the fluid placement spacing (V / N_f)^(1/3), V the sphere r_0 inside the wall: the neighbour count held as the resolution changes.
+        Neighbours = "neighbours",
+    }
+);
+
+choice_enum!(
     /// Kernel gradient of the SPH pressure force (physics.md 0.8).
     KernelGradient {
         /// grad_i W_ij as it is (the seed's model).
@@ -378,6 +388,10 @@ params! {
     // ---- choices of physics.md ------------------------------------------------------------
     /// SPH kernel: cubic_spline (default, physics.md 2.1) or wendland.
     kernel: KernelKind = KernelKind::CubicSpline, "kernel", "-";
+    /// How h is set: fixed (`smoothing-length`) or neighbours (scaled with the fluid spacing, so the neighbour count stays) [CHOICE physics.md 0.8].
+    smoothing_length_scaling: HScaling = HScaling::Fixed, "smoothing-length-scaling", "-";
+    /// h over the fluid placement spacing under `smoothing-length-scaling = neighbours` (0.8954 gives 6.8 um, about 18 neighbours, at 2067 / 3082; physics.md 0.8).
+    h_factor: f64 = 0.8954, "h-factor", "-";
     /// Kernel gradient of the pressure force: standard (the seed's) or renormalised, whose consistency does not hinge on the neighbour count (physics.md 0.8: the MCE minimum at 6.8 um is a cancellation) [CHOICE].
     kernel_gradient: KernelGradient = KernelGradient::Standard, "kernel-gradient", "-";
     /// EOS reference density: calibrated after the relaxation (default), nominal or per_particle (physics.md 2.3).
@@ -469,6 +483,10 @@ params! {
     relax_time_s: f64 = 5e-6, "relax-time", "s";
     /// Longest inflation before the run stops without reaching steady state (physics.md 2.15).
     max_time_s: f64 = 100e-6, "max-time", "s";
+    /// End of the fixed window (after the relaxation) over which the inflation's MCE is also read, whether or not the cell is steady by then: the seed's Table 2 reading (physics.md 0.8: steady-state MCE does not depend on L_p). The inflation runs at least this long.
+    mce_window_at_s: f64 = 10e-6, "mce-window-at", "s";
+    /// A cell whose mean pressure in that window is below this fraction of turgor is marked not inflated (its MCE is no measurement; physics.md 0.8).
+    inflated_fraction: f64 = 0.05, "inflated-fraction", "P_T";
     /// Shortest inflation: steady state is not tested before this (after the relaxation).
     min_time_s: f64 = 10e-6, "min-time", "s";
     /// Sliding window of the steady-state test (physics.md 2.15).
@@ -568,6 +586,7 @@ impl Params {
         positive("steady-window", self.steady_window_s);
         positive("max-time", self.max_time_s);
         positive("neighbour-skin", self.neighbour_skin_h);
+        positive("h-factor", self.h_factor);
         let mut nonneg = |key: &str, v: f64| {
             if v < 0.0 {
                 errs.push(format!("parameter `{key}` must be >= 0 (got {v:e})"));

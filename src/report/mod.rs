@@ -54,25 +54,50 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     let (_, varying) = tables::runs_with_params(&out)?;
     md.push_str(&section(&tables::mce(&out)?));
     let axes = numeric_axes(&out, &varying)?;
+    // the varying parameters that are not numbers name variants (kernel-gradient, h scaling):
+    // each variant gets its own rows and its own line
+    let modes: Vec<String> = varying
+        .iter()
+        .filter(|v| !axes.contains(v) && !v.ends_with("_seed"))
+        .cloned()
+        .collect();
+    let m = modes.len();
     for a in &axes {
-        let t = tables::mce_by_parameter(&out, a)?;
+        let t = tables::mce_by_parameter(&out, a, &modes)?;
         md.push_str(&section(&t));
         let key = a.trim_start_matches("p_").replace('_', "-");
-        let pts: Vec<(f64, f64)> = t
-            .rows
-            .iter()
-            .filter_map(|r| Some((r[0].parse().ok()?, r[1].split(' ').next()?.parse().ok()?)))
-            .collect();
+        let lines = |value_col: usize, what: &str| -> Vec<Line> {
+            let mut names: Vec<String> = t.rows.iter().map(|r| r[..m].join(", ")).collect();
+            names.dedup();
+            names
+                .into_iter()
+                .map(|name| Line {
+                    name: if name.is_empty() {
+                        what.to_string()
+                    } else {
+                        format!("{what}, {name}")
+                    },
+                    points: t
+                        .rows
+                        .iter()
+                        .filter(|r| r[..m].join(", ") == name)
+                        .filter_map(|r| {
+                            Some((
+                                r[m].parse().ok()?,
+                                r[m + value_col].split(' ').next()?.parse().ok()?,
+                            ))
+                        })
+                        .collect(),
+                    line: true,
+                })
+                .collect()
+        };
         let chart = Chart {
             title: format!("MCE against {key}"),
             x_label: key.clone(),
             y_label: "MCE (%)".into(),
             log_x: a == "p_permeability",
-            series: vec![Line {
-                name: "mean MCE".into(),
-                points: pts,
-                line: true,
-            }],
+            series: lines(1, "mean MCE"),
         };
         let path = dir.join(format!("mce_vs_{}.svg", a.trim_start_matches("p_")));
         write_file(&path, &chart.render())?;
@@ -80,21 +105,12 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
         written.push(path);
         if a == "p_n_wall" {
             // the paper's Fig. 5 pairs the MCE with the run time
-            let wall: Vec<(f64, f64)> = t
-                .rows
-                .iter()
-                .filter_map(|r| Some((r[0].parse().ok()?, r[4].parse().ok()?)))
-                .collect();
             let chart = Chart {
                 title: "Wall time against n-wall".into(),
                 x_label: key.clone(),
                 y_label: "wall time (s)".into(),
                 log_x: false,
-                series: vec![Line {
-                    name: "mean wall time".into(),
-                    points: wall,
-                    line: true,
-                }],
+                series: lines(4, "mean wall time"),
             };
             let path = dir.join("wall_time_vs_n_wall.svg");
             write_file(&path, &chart.render())?;

@@ -173,6 +173,7 @@ impl SimulateResult {
             _ => (None, None, None, None),
         };
         let num = |x: f64| if done { finite(x) } else { Value::Null };
+        let fixed = o.fixed_window.as_ref();
         let mut v = json!({
             "status": self.status_name(),
             "reason": self.reason(),
@@ -210,6 +211,7 @@ impl SimulateResult {
             "n_fluid": self.n_fluid,
             "r0_m": finite(self.r0_m),
             "mean_edge_m": finite(self.mean_edge_m),
+            "h0_m": finite(self.system.h0),
             "flux_number": finite(self.derived.flux_number),
             "tau_flux_s": finite(self.derived.tau_flux_s),
             "warnings": self.warnings,
@@ -222,6 +224,11 @@ impl SimulateResult {
             .map(|(k, x)| (k.clone(), x.as_f64().map_or(x.clone(), finite)))
             .collect();
         v["limits"] = Value::Object(limits);
+        // the seed's Table 2 reading: the MCE over a fixed window after the relaxation
+        v["mce_fixed_window_percent"] = fixed.map_or(Value::Null, |w| finite(w.mce_percent));
+        v["pressure_fixed_window_pa"] = fixed.map_or(Value::Null, |w| finite(w.mean_pressure_pa));
+        let bar = self.params.inflated_fraction * self.params.turgor_pa;
+        v["inflated"] = json!(fixed.map(|w| w.mean_pressure_pa >= bar));
         v["scene"] = json!(self.scene.name());
         v["protocol"] = json!(self.protocol.name());
         v["terms"] = json!(self.terms);
