@@ -216,7 +216,9 @@ impl Outputs {
             .map_err(pe)?
             .as_materialized_series()
             .clone();
-        let current = |lf: LazyFrame| lf.filter(col("run_id").is_in(lit(ids.clone()), false));
+        // the ids as one list value (a bare Series literal is a column, which is_in deprecates)
+        let current =
+            |lf: LazyFrame| lf.filter(col("run_id").is_in(lit(ids.clone()).implode(false), false));
         Ok(Outputs {
             dir: dir.to_path_buf(),
             plan,

@@ -295,7 +295,10 @@ pub fn state_rows(out: &Outputs) -> Result<Vec<StateRow>> {
             .filter(
                 col("cell").is_null().or(col("cell").eq(lit(0u64)).and(
                     col("run_id")
-                        .is_in(lit(Series::new("ids".into(), aggregate_ids)), false)
+                        .is_in(
+                            lit(Series::new("ids".into(), aggregate_ids)).implode(false),
+                            false,
+                        )
                         .not(),
                 )),
             )
