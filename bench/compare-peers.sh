@@ -5,16 +5,16 @@
 # side) and the default
 # `harness simulate`, and writes reports/performance/README.md from the figures.
 #
-# Usage: bash bench/compare-peers.sh            (about 6 minutes once the peers are installed)
+# Usage: bash bench/compare-peers.sh            (about 10 minutes once the peers are installed)
 # Environment: PEERS (the peers' folder), PEER_VENV (their virtualenv; installed by the peers'
-# setup.sh if missing), N (cube side, 27), REPEATS (3), OUT (figures, reports/performance/data),
+# setup.sh if missing), N (cube side, 27), REPEATS (5), OUT (figures, reports/performance/data),
 # SIMULATE (1: also time the default harness simulate; 0 to skip).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 PEERS="${PEERS:-$ROOT/../shared/bench/peers}"
 V="${PEER_VENV:-/tmp/peer-venv}"
 N="${N:-27}"
-REPEATS="${REPEATS:-3}"
+REPEATS="${REPEATS:-5}"
 OUT="${OUT:-$ROOT/reports/performance/data}"
 SIMULATE="${SIMULATE:-1}"
 SCRATCH="$(mktemp -d)"

@@ -90,14 +90,17 @@ for key, label, _ in codes:
             label, th, fmt(t, '.2f'), fmt(d0['n_fluid'] / (t / 1e3), '.3g'), nff, nfb,
             '1 (reference)' if key == 'cellsph' else fmt(ratio, '.2f') + 'x'))
 print()
-print('**Threads, 1 to 2** (median over repeats of the ratio of one repeat\'s step times):\n')
-print('| code | speed-up 1 -> 2 threads |')
-print('|---|---:|')
+print('**Threads, 1 to 2** (median over repeats of the ratio of one repeat\'s step times; beside it '
+      'the ratio of the best 1-thread to the best 2-thread step time over the repeats, the estimator '
+      'least disturbed by other tenants of a shared machine):\n')
+print('| code | speed-up 1 -> 2 threads (median of ratios) | best over best |')
+print('|---|---:|---:|')
 for key, label, _ in codes:
     one, two = per_rep(key, 1), per_rep(key, 2)
     s = med([ms(one[r]) / ms(two[r]) for r in one if r in two])
     if s is not None:
-        print('| %s | %.2fx |' % (label, s))
+        best = min(ms(d) for d in one.values()) / min(ms(d) for d in two.values())
+        print('| %s | %.2fx | %.2fx |' % (label, s, best))
 print()
 
 scale = load('scale_n*_t*_r*.json')
@@ -175,7 +178,9 @@ r = med([ms(mine[k]) / ms(cs[k]) for k in mine if k in cs])
 row('2 threads: about 4x faster than PySPH', fmt(r, '.2f') + 'x', None if r is None else r >= 4.0)
 one, two = per_rep('cellsph', 1), per_rep('cellsph', 2)
 r = med([ms(one[k]) / ms(two[k]) for k in one if k in two])
-row('1 -> 2 threads at least 1.8x', fmt(r, '.2f') + 'x', None if r is None else r >= 1.8)
+best = (min(ms(d) for d in one.values()) / min(ms(d) for d in two.values())) if one and two else None
+row('1 -> 2 threads at least 1.8x (median of ratios; best over best beside it)',
+    fmt(r, '.2f') + 'x (%sx)' % fmt(best, '.2f'), None if r is None else r >= 1.8)
 if scale:
     worst = max(max(v) / min(v) for v in spread.values())
     row('ns per particle-step at 5k, 20k, 100k within 25 %', 'largest / smallest %.2f' % worst, worst <= 1.25)
