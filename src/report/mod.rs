@@ -53,7 +53,12 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     ));
     let (_, varying) = tables::runs_with_params(&out)?;
     md.push_str(&section(&tables::mce(&out)?));
-    let axes = numeric_axes(&out, &varying)?;
+    // named cases are not a sweep: a parameter one case sets is not an axis to plot against
+    let axes = if exp.axes.iter().any(|a| a == "case") {
+        Vec::new()
+    } else {
+        numeric_axes(&out, &varying)?
+    };
     // the varying parameters that are not numbers name variants (kernel-gradient, h scaling):
     // each variant gets its own rows and its own line
     let modes: Vec<String> = varying
@@ -121,7 +126,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
             written.push(path);
         }
     }
-    if varying.iter().any(|v| v == "p_permeability") {
+    if axes.iter().any(|v| v == "p_permeability") {
         let path = dir.join("fluid_mass_vs_time.svg");
         write_file(&path, &fluid_mass_chart(&out)?.render())?;
         md.push_str("## Fluid mass against time\n\nThe fluid mass of each run against simulated time, one line per run (the paper's Fig. 10).\n\n");
