@@ -555,10 +555,13 @@ pub fn stability(out: &Outputs) -> Result<ResultTable> {
 }
 
 /// The paper's published numbers beside ours where a study matches (permeability by L_p,
-/// smoothing length by h, resolution by n_wall/n_fluid).
+/// smoothing length by h, resolution by n_wall/n_fluid). With `cases_only` (a manifest of named
+/// cases) a published value is compared only with runs that set it away from its default: every
+/// other case holds the default without studying it.
 pub fn paper(
     out: &Outputs,
     published: &[std::collections::BTreeMap<String, String>],
+    cases_only: bool,
 ) -> Result<Option<ResultTable>> {
     let (df, varying) = runs_with_params(out)?;
     let mce = f64s(&df, "mce_percent")?;
@@ -579,6 +582,20 @@ pub fn paper(
     for p in published {
         let study = p.get("study").cloned().unwrap_or_default();
         let value = p.get("value").cloned().unwrap_or_default();
+        let d = crate::model::params::Params::default();
+        let default = match study.as_str() {
+            "permeability" => value
+                .parse::<f64>()
+                .is_ok_and(|v| (v / d.permeability_m_per_pa_s - 1.0).abs() < 1e-9),
+            "smoothing_length" => value
+                .parse::<f64>()
+                .is_ok_and(|h| (h * 1e-6 / d.smoothing_length_m - 1.0).abs() < 1e-9),
+            "resolution" => value == format!("{}/{}", d.n_wall, d.n_fluid),
+            _ => false,
+        };
+        if cases_only && default {
+            continue;
+        }
         let matches: Vec<usize> = (0..df.height())
             .filter(|&i| match study.as_str() {
                 "permeability" if varying.iter().any(|v| v == "p_permeability") => {

@@ -54,7 +54,8 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     let (_, varying) = tables::runs_with_params(&out)?;
     md.push_str(&section(&tables::mce(&out)?));
     // named cases are not a sweep: a parameter one case sets is not an axis to plot against
-    let axes = if exp.axes.iter().any(|a| a == "case") {
+    let cases = exp.axes.iter().any(|a| a == "case");
+    let axes = if cases {
         Vec::new()
     } else {
         numeric_axes(&out, &varying)?
@@ -174,7 +175,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     md.push_str(&section(&tables::stability(&out)?));
     let published = inp.data_dir.join("paper/published_model_results.csv");
     if published.exists()
-        && let Some(t) = tables::paper(&out, &reference::read_csv(&published)?)?
+        && let Some(t) = tables::paper(&out, &reference::read_csv(&published)?, cases)?
     {
         md.push_str(&section(&t));
     }
