@@ -240,10 +240,29 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
                     let Some(spec) = todo.get(i) else { break };
                     bar.set_prefix(format!("{} {}", &spec.id[..8], spec.label));
                     let total = spec.params.relax_time_s + spec.params.max_time_s;
+                    // a drying run's bar moves through its states: the inflation, then one
+                    // share per dryness state
+                    let states = match spec.protocol {
+                        crate::manifest::resolve::Protocol::Drying => {
+                            spec.params.dryness_states.len()
+                        }
+                        crate::manifest::resolve::Protocol::Inflation => 0,
+                    };
                     let on_sample = |s: &crate::model::inflation::Sample| {
-                        bar.set_position((s.t_s / total * 1000.0) as u64);
+                        let share = 1.0 / (states + 1) as f64;
+                        let done = if s.state == 0 {
+                            (s.t_s / total).min(1.0) * share
+                        } else {
+                            s.state as f64 * share
+                        };
+                        bar.set_position((done * 1000.0) as u64);
+                        let dry = if s.state > 0 {
+                            format!(" state {}/{states} X/X0 = {:.3}", s.state, s.x_over_x0)
+                        } else {
+                            String::new()
+                        };
                         bar.set_message(format!(
-                            "t = {:.1} us {:?} P = {:.1} kPa MCE = {:+.2} %",
+                            "t = {:.1} us {:?}{dry} P = {:.1} kPa MCE = {:+.2} %",
                             s.t_s * 1e6,
                             s.phase,
                             s.mean_pressure_pa / 1e3,
