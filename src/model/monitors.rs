@@ -13,7 +13,7 @@
 //!   winding number);
 //! - `self_intersection`: more than `self-intersection-max` wall bonds passing through a wall
 //!   triangle (measure/wrinkling.rs), checked every `self-intersection-every` steps since the
-//!   search costs tens of steps.
+//!   search costs about five steps.
 //!
 //! watch.rs runs them at their cadences, with the per-state budgets.
 

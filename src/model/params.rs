@@ -535,7 +535,7 @@ params! {
     escape_max: usize = 0, "escape-max", "particles";
     /// Unstable when more wall bonds than this pass through a wall triangle (the wall crossing itself, or another cell's wall, while it wrinkles).
     self_intersection_max: usize = 0, "self-intersection-max", "bonds";
-    /// Steps between self-intersection checks (a segment-triangle search over the whole wall: about 40 ordinary steps' cost at the paper's resolution).
+    /// Steps between self-intersection checks (a segment-triangle search over the whole wall: 7.7 ms at the paper's resolution on a busy 2-core host, about 5 ordinary steps, so 1 % of a run at 500).
     self_intersection_every: usize = 500, "self-intersection-every", "steps";
     /// Budget of time steps per state (the inflation to fresh, then each dryness state); the run ends `budget_exceeded` past it. 0: none.
     state_step_budget: u64 = 0, "state-step-budget", "steps";
