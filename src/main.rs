@@ -377,6 +377,18 @@ fn report(args: ReportArgs) -> ExitCode {
             }
         }
     }
+    // several experiments together: one error-against-run-time table over all their runs
+    if exps.len() > 1 {
+        match cellsph::report::write_all(&exps, &inputs) {
+            Ok(files) => files
+                .iter()
+                .for_each(|f| eprintln!("wrote {}", f.display())),
+            Err(e) => {
+                eprintln!("error: reports/all: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
     ExitCode::SUCCESS
 }
 

@@ -502,3 +502,53 @@ fn expand_warns_of_a_step_above_half_a_limit_but_plans_the_run() {
     );
     assert!(String::from_utf8_lossy(&res.stdout).contains("case=fine"));
 }
+
+#[test]
+fn reporting_several_experiments_puts_every_run_on_one_error_against_time_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("runs");
+    let first = write_manifest(
+        dir.path(),
+        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\n"),
+    );
+    let second = dir.path().join("second.toml");
+    std::fs::write(
+        &second,
+        TINY.replace("name = \"tiny\"", "name = \"tiny-h\"")
+            .replace(
+                "smoothing-length = \"13 um\"",
+                "smoothing-length = \"14 um\"",
+            ),
+    )
+    .unwrap();
+    for m in [&first, &second] {
+        assert!(run(m, &out, &[]).status.success());
+    }
+    let reports = dir.path().join("reports");
+    let report = || {
+        let r = harness()
+            .arg("report")
+            .args([&first, &second])
+            .arg("--out")
+            .arg(&out)
+            .arg("--reports")
+            .arg(&reports)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        std::fs::read_to_string(reports.join("all/README.md")).unwrap()
+    };
+    let (a, b) = (report(), report());
+    assert_eq!(a, b, "byte-identical");
+    let rows: Vec<&str> = a.lines().filter(|l| l.starts_with("| tiny")).collect();
+    assert_eq!(rows.len(), 3, "{a}");
+    assert_eq!(
+        rows.iter().filter(|l| l.starts_with("| tiny-h |")).count(),
+        1
+    );
+    assert!(
+        rows.iter().any(|l| l.trim_end().ends_with("| yes |")),
+        "some run is on the front: {a}"
+    );
+    assert!(reports.join("all/error_vs_wall_time.svg").exists());
+}

@@ -437,54 +437,131 @@ pub fn error_summary(cmp: &[Comparison]) -> ResultTable {
     }
 }
 
-/// Error (|MCE|) against cost per run, with the accuracy/cost Pareto front marked.
-pub fn cost(out: &Outputs) -> Result<ResultTable> {
+/// One run's error and cost, as the error-against-run-time tables show them.
+#[derive(Clone, Debug)]
+pub struct CostRow {
+    pub run_id: String,
+    pub label: String,
+    pub status: String,
+    /// |MCE| [%] of a done run.
+    pub abs_mce: Option<f64>,
+    pub wall_s: Option<f64>,
+    pub cpu_s: Option<f64>,
+    pub steps: Option<f64>,
+    pub particles: Option<f64>,
+}
+
+/// The error and cost of every run of an experiment, sorted by label.
+pub fn cost_rows(out: &Outputs) -> Result<Vec<CostRow>> {
     let (df, _) = runs_with_params(out)?;
-    let ids = strs(&df, "run_id")?;
-    let labels = strs(&df, "label")?;
-    let status = strs(&df, "status")?;
-    let mce = f64s(&df, "mce_percent")?;
-    let wall = f64s(&df, "wall_seconds")?;
-    let cpu = f64s(&df, "cpu_seconds")?;
-    let steps = f64s(&df, "steps")?;
+    let (ids, labels, status) = (
+        strs(&df, "run_id")?,
+        strs(&df, "label")?,
+        strs(&df, "status")?,
+    );
+    let (mce, wall, cpu, steps) = (
+        f64s(&df, "mce_percent")?,
+        f64s(&df, "wall_seconds")?,
+        f64s(&df, "cpu_seconds")?,
+        f64s(&df, "steps")?,
+    );
     let (nw, nf) = (f64s(&df, "n_wall")?, f64s(&df, "n_fluid")?);
-    let done: Vec<usize> = (0..df.height())
-        .filter(|&i| status[i].as_deref() == Some("done") && mce[i].is_some() && wall[i].is_some())
+    Ok((0..df.height())
+        .map(|i| {
+            let done = status[i].as_deref() == Some("done");
+            CostRow {
+                run_id: ids[i].clone().unwrap_or_default(),
+                label: labels[i].clone().unwrap_or_default(),
+                status: status[i].clone().unwrap_or_default(),
+                abs_mce: mce[i].filter(|_| done).map(f64::abs),
+                wall_s: wall[i],
+                cpu_s: cpu[i],
+                steps: steps[i],
+                particles: nw[i].zip(nf[i]).map(|(a, b)| a + b),
+            }
+        })
+        .collect())
+}
+
+/// The rows of an error-against-run-time table, `prefix` first (the experiment, when several
+/// share one table), with the Pareto front over all of them marked.
+fn cost_table_rows(rows: &[(Vec<String>, &CostRow)]) -> Vec<Vec<String>> {
+    let done: Vec<usize> = (0..rows.len())
+        .filter(|&i| rows[i].1.abs_mce.is_some() && rows[i].1.wall_s.is_some())
         .collect();
     let pts: Vec<(f64, f64)> = done
         .iter()
-        .map(|&i| (mce[i].unwrap_or(0.0).abs(), wall[i].unwrap_or(0.0)))
+        .map(|&i| {
+            (
+                rows[i].1.abs_mce.unwrap_or(0.0),
+                rows[i].1.wall_s.unwrap_or(0.0),
+            )
+        })
         .collect();
     let front = pareto_front(&pts);
-    let rows = (0..df.height())
-        .map(|i| {
+    rows.iter()
+        .enumerate()
+        .map(|(i, (prefix, r))| {
             let on = done.iter().position(|&j| j == i).map(|k| front[k]);
-            vec![
-                ids[i].clone().unwrap_or_default(),
-                labels[i].clone().unwrap_or_default(),
-                status[i].clone().unwrap_or_default(),
-                num(mce[i].map(f64::abs)),
-                num(wall[i]),
-                num(cpu[i]),
-                steps[i].map(|s| format!("{s:.0}")).unwrap_or_default(),
-                match (nw[i], nf[i]) {
-                    (Some(a), Some(b)) => format!("{:.0}", a + b),
-                    _ => String::new(),
-                },
+            let mut v = prefix.clone();
+            v.extend([
+                r.run_id.clone(),
+                r.label.clone(),
+                r.status.clone(),
+                num(r.abs_mce),
+                num(r.wall_s),
+                num(r.cpu_s),
+                r.steps.map(|s| format!("{s:.0}")).unwrap_or_default(),
+                r.particles.map(|p| format!("{p:.0}")).unwrap_or_default(),
                 match on {
                     Some(true) => "yes".into(),
                     Some(false) => "no".into(),
                     None => String::new(),
                 },
-            ]
+            ]);
+            v
         })
-        .collect();
+        .collect()
+}
+
+const COST_HEADER: [&str; 9] = [
+    "run_id",
+    "label",
+    "status",
+    "|MCE| (%)",
+    "wall (s)",
+    "cpu (s)",
+    "steps",
+    "particles",
+    "pareto",
+];
+
+/// Error (|MCE|) against cost per run of one experiment, with its accuracy/cost Pareto front.
+pub fn cost(out: &Outputs) -> Result<ResultTable> {
+    let rows = cost_rows(out)?;
+    let tagged: Vec<(Vec<String>, &CostRow)> = rows.iter().map(|r| (Vec::new(), r)).collect();
     Ok(ResultTable {
         title: "Error against run time".into(),
         description: "Per run its error (|MCE|) and cost (wall and CPU seconds, steps, particles); `pareto` marks the runs no other run beats on both error and wall time.".into(),
-        header: ["run_id", "label", "status", "|MCE| (%)", "wall (s)", "cpu (s)", "steps", "particles", "pareto"].map(String::from).to_vec(),
-        rows,
+        header: COST_HEADER.map(String::from).to_vec(),
+        rows: cost_table_rows(&tagged),
     })
+}
+
+/// Error against run time over the runs of several experiments, with one Pareto front over all.
+pub fn cost_across(experiments: &[(String, Vec<CostRow>)]) -> ResultTable {
+    let tagged: Vec<(Vec<String>, &CostRow)> = experiments
+        .iter()
+        .flat_map(|(name, rows)| rows.iter().map(move |r| (vec![name.clone()], r)))
+        .collect();
+    let mut header = vec!["experiment".to_string()];
+    header.extend(COST_HEADER.map(String::from));
+    ResultTable {
+        title: "Error against run time across all runs".into(),
+        description: "Every run of the experiments reported together: its error (|MCE|, the inflation's steady window) and cost (wall and CPU seconds, steps, particles); `pareto` marks the runs no other run of any of them beats on both error and wall time.".into(),
+        header,
+        rows: cost_table_rows(&tagged),
+    }
 }
 
 /// Per run: status, reason, where it stopped, the time-step limits and their ratio to dt.
