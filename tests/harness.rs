@@ -35,6 +35,18 @@ fn run(manifest: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// What `harness status` prints for the manifest's runs under `out`.
+fn status_text(manifest: &Path, out: &Path) -> String {
+    let status = harness()
+        .arg("status")
+        .arg(manifest)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&status.stdout).to_string()
+}
+
 fn run_dirs(out: &Path, exp: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(out.join(exp))
         .unwrap()
@@ -204,14 +216,7 @@ fn an_unstable_run_does_not_stop_the_grid_and_leaves_finite_records() {
     }
     statuses.sort();
     assert_eq!(statuses, ["done", "unstable"]);
-    let status = harness()
-        .arg("status")
-        .arg(&m)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&status.stdout);
+    let text = status_text(&m, &out);
     assert!(
         text.contains("unstable     1") && text.contains("done         1"),
         "{text}"
@@ -459,14 +464,7 @@ fn a_run_over_its_budget_ends_budget_exceeded_and_keeps_what_it_measured() {
         let ratio = l["dt_s"].as_f64().unwrap() / l["acoustic_s"].as_f64().unwrap();
         assert!((l["acoustic_ratio"].as_f64().unwrap() / ratio - 1.0).abs() < 1e-12);
     }
-    let status = harness()
-        .arg("status")
-        .arg(&m)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&status.stdout);
+    let text = status_text(&m, &out);
     assert!(text.contains("budget_exceeded 3"), "{text}");
     let again = run(&m, &out, &[]);
     assert!(

@@ -621,29 +621,25 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                 }
                 continue;
             }
-            if k.v == "case" {
+            // the named axes: a value must be one of their names
+            let named = [
+                (
+                    "case",
+                    &case_names,
+                    "not the name of a case in [grid.cases]",
+                ),
+                (
+                    "ablation",
+                    &ablation_names,
+                    "not the name of an ablation in [grid.ablations]",
+                ),
+            ];
+            if let Some((axis, names, bad)) = named.iter().find(|n| k.v == n.0) {
                 match &v.v {
-                    RawValue::Str(s) if case_names.contains(s) => {
-                        conds.push(("case".to_string(), s.clone()))
+                    RawValue::Str(s) if names.contains(s) => {
+                        conds.push((axis.to_string(), s.clone()))
                     }
-                    _ => c.err(
-                        v,
-                        "grid.exclude.case",
-                        "not the name of a case in [grid.cases]",
-                    ),
-                }
-                continue;
-            }
-            if k.v == "ablation" {
-                match &v.v {
-                    RawValue::Str(s) if ablation_names.contains(s) => {
-                        conds.push(("ablation".to_string(), s.clone()))
-                    }
-                    _ => c.err(
-                        v,
-                        "grid.exclude.ablation",
-                        "not the name of an ablation in [grid.ablations]",
-                    ),
+                    _ => c.err(v, &format!("grid.exclude.{axis}"), *bad),
                 }
                 continue;
             }
