@@ -44,6 +44,17 @@ pub struct At<T> {
     pub col: usize,
 }
 
+impl<T> At<T> {
+    /// Where the value stands in the file, without the value (what a diagnostic points at).
+    pub fn place(&self) -> At<()> {
+        At {
+            v: (),
+            line: self.line,
+            col: self.col,
+        }
+    }
+}
+
 /// 1-based line and column of a byte offset.
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];

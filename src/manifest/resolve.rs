@@ -431,14 +431,9 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
         let mut points = Vec::new();
         for v in values {
             match &v.v {
-                RawValue::Str(name) if Scene::NAMES.contains(&name.as_str()) => points.push((
-                    vec![("scene".to_string(), name.clone())],
-                    At {
-                        v: (),
-                        line: v.line,
-                        col: v.col,
-                    },
-                )),
+                RawValue::Str(name) if Scene::NAMES.contains(&name.as_str()) => {
+                    points.push((vec![("scene".to_string(), name.clone())], v.place()))
+                }
                 _ => c.err(
                     v,
                     "grid.product.scene",
@@ -455,16 +450,7 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
             points: axis
                 .values
                 .iter()
-                .map(|(t, at)| {
-                    (
-                        vec![(axis.key.clone(), t.clone())],
-                        At {
-                            v: (),
-                            line: at.line,
-                            col: at.col,
-                        },
-                    )
-                })
+                .map(|(t, at)| (vec![(axis.key.clone(), t.clone())], at.place()))
                 .collect(),
         });
     }
@@ -499,11 +485,7 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                         axes.iter()
                             .map(|a| (a.key.clone(), a.values[i].0.clone()))
                             .collect(),
-                        At {
-                            v: (),
-                            line: at.line,
-                            col: at.col,
-                        },
+                        at.place(),
                     )
                 })
                 .collect(),
@@ -529,14 +511,7 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                 }
             }
             ablation_names.push(name.v.clone());
-            points.push((
-                assign,
-                At {
-                    v: (),
-                    line: name.line,
-                    col: name.col,
-                },
-            ));
+            points.push((assign, name.place()));
         }
         axes_order.push("ablation".to_string());
         dims.push(Dim { points });
@@ -591,14 +566,7 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                 }
             }
             case_names.push(name.v.clone());
-            points.push((
-                assign,
-                At {
-                    v: (),
-                    line: name.line,
-                    col: name.col,
-                },
-            ));
+            points.push((assign, name.place()));
         }
         axes_order.push("case".to_string());
         dims.push(Dim { points });
