@@ -79,8 +79,8 @@ fn model_versus_experiment_joins_on_x_and_splits_the_regimes() {
         p(Some(1.0), "area", 20000.0), // A: 20000 um^2 exactly; B: 21000 (+1000)
         p(Some(0.5), "A/A0", 0.6),     // A: 0.7 (+0.1)
         p(Some(0.2), "A/A0", 0.3),     // A: 0.5 (+0.2)
-        p(None, "A/A0", 0.4),          // end of drying: A's last state 0.5 (+0.1); B never dried
-        p(Some(0.7), "A/A0", 0.9),     // no state at 0.7: no comparison
+        p(None, "A/A0", 0.4), // end of drying: A's state at 0.2, the driest, 0.5 (+0.1); B never dried
+        p(Some(0.7), "A/A0", 0.9), // no state at 0.7: no comparison
         RefPoint {
             material: "potato".into(),
             ..p(Some(1.0), "area", 1.0)
@@ -121,7 +121,7 @@ fn model_versus_experiment_joins_on_x_and_splits_the_regimes() {
         ),
         ("3", "0.1333", "0.1414", "0.2000")
     );
-    assert!(all[7].contains("1 at the last state"));
+    assert!(all[7].contains("1 at the driest state"));
     // X/X0 >= 0.3: only 0.5 -> 0.1; X/X0 < 0.3: 0.2 and 0.1 -> RMSE sqrt(0.025) = 0.1581
     assert_eq!(row("aaaaaaaa", "A/A0", "X/X0 >= 0.3")[5], "0.1000");
     assert_eq!(row("aaaaaaaa", "A/A0", "X/X0 < 0.3")[5], "0.1581");
@@ -206,4 +206,65 @@ fn a_run_folder_outside_the_current_plan_is_not_in_the_tables() {
     assert_eq!(ids.height(), 2, "{ids}");
     let runs = out.query("SELECT run_id FROM runs").unwrap();
     assert_eq!(runs.height(), 2, "{runs}");
+}
+
+#[test]
+fn shape_table_pools_the_seeds_of_a_variant_and_an_early_end_is_not_the_end_of_drying() {
+    let row = |run: &str, state: u64, x: f64, ratio: f64| tables::StateRow {
+        run_id: run.into(),
+        state,
+        x_over_x0: x,
+        metrics: vec![("A/A0", ratio)],
+    };
+    // full: seed 1 dried to 0.2, seed 2 ended (unstable) after 0.5; no-wc: one seed to 0.2
+    let states = vec![
+        row("f1", 0, 1.0, 1.0),
+        row("f1", 1, 0.5, 0.6),
+        row("f1", 2, 0.2, 0.5),
+        row("f2", 0, 1.0, 1.0),
+        row("f2", 1, 0.5, 0.7),
+        row("w1", 0, 1.0, 1.0),
+        row("w1", 1, 0.5, 0.95),
+        row("w1", 2, 0.2, 0.94),
+    ];
+    let labels: Vec<(String, String)> = [
+        ("f1", "wc-seed=1 ablation=full"),
+        ("f2", "wc-seed=2 ablation=full"),
+        ("w1", "wc-seed=1 ablation=no-wc"),
+    ]
+    .map(|(a, b)| (a.to_string(), b.to_string()))
+    .to_vec();
+    assert_eq!(
+        tables::variant_of("wc-seed=2 ablation=full"),
+        "ablation=full"
+    );
+    assert_eq!(tables::variant_of("seed=3"), "all runs");
+    let end = RefPoint {
+        material: "apple".into(),
+        source: "hand".into(),
+        x_over_x0: None,
+        metric: "A/A0".into(),
+        value: 0.4,
+        unit: "-".into(),
+    };
+    let t = &tables::shape_by_dryness(&states, &labels, std::slice::from_ref(&end), "apple")[0];
+    assert_eq!(t.title, "A/A0 against X/X0");
+    assert_eq!(
+        t.header,
+        ["X/X0", "ablation=full", "ablation=no-wc", "experiment"]
+    );
+    assert_eq!(
+        t.rows[1],
+        ["0.5000", "0.6500 (0.6000-0.7000, 2)", "0.9500", ""]
+    );
+    assert_eq!(
+        t.rows[2],
+        ["0.2000", "0.5000", "0.9400", "0.4 (hand, end of drying)"]
+    );
+    // the end-of-drying point meets the driest state (0.2) of f1 and w1, not f2's last (0.5)
+    let cmp = tables::compare(&states, &[end], "apple");
+    let mut runs: Vec<&str> = cmp.iter().map(|c| c.run_id.as_str()).collect();
+    runs.sort();
+    assert_eq!(runs, ["f1", "w1"]);
+    assert!(cmp.iter().all(|c| (c.x_over_x0 - 0.2).abs() < 1e-12));
 }

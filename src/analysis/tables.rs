@@ -262,7 +262,7 @@ pub struct Comparison {
     pub metric: String,
     pub source: String,
     pub x_over_x0: f64,
-    /// Whether the source stated X/X0 (otherwise compared with the run's last state).
+    /// Whether the source stated X/X0 (otherwise compared with the experiment's driest state).
     pub x_stated: bool,
     pub model: f64,
     pub experiment: f64,
@@ -345,22 +345,32 @@ pub fn state_rows(out: &Outputs) -> Result<Vec<StateRow>> {
 }
 
 /// Joins states with reference points on metric and X/X0 (to 1e-6); a point whose X/X0 the
-/// source does not state is compared with the run's last (driest) state.
+/// source does not state is compared with the experiment's driest state, in each run that
+/// reached it.
 pub fn compare(states: &[StateRow], refs: &[RefPoint], material: &str) -> Vec<Comparison> {
     let mut out = Vec::new();
     let mut runs: Vec<&str> = states.iter().map(|s| s.run_id.as_str()).collect();
     runs.dedup();
+    let driest = states
+        .iter()
+        .map(|s| s.x_over_x0)
+        .fold(f64::INFINITY, f64::min);
     for run in runs {
         let rs: Vec<&StateRow> = states.iter().filter(|s| s.run_id == run).collect();
-        let last = rs.iter().max_by_key(|s| s.state);
         for p in refs.iter().filter(|p| p.material == material) {
             let (row, stated) = match p.x_over_x0 {
                 Some(x) => (
                     rs.iter().find(|s| (s.x_over_x0 - x).abs() < 1e-6).copied(),
                     true,
                 ),
-                // an unstated X/X0 is the end of the source's drying: only a dried state compares
-                None => (last.copied().filter(|s| s.x_over_x0 < 1.0 - 1e-9), false),
+                // an unstated X/X0 is the end of the source's drying: the experiment's driest
+                // state stands for it, so a run that ended before that state is not compared
+                None => (
+                    rs.iter()
+                        .find(|s| (s.x_over_x0 - driest).abs() < 1e-6 && s.x_over_x0 < 1.0 - 1e-9)
+                        .copied(),
+                    false,
+                ),
             };
             let Some(row) = row else { continue };
             if let Some(&(_, model)) = row.metrics.iter().find(|(m, _)| *m == p.metric) {
@@ -377,6 +387,123 @@ pub fn compare(states: &[StateRow], refs: &[RefPoint], material: &str) -> Vec<Co
         }
     }
     out
+}
+
+/// (run id, label) of every planned run, in plan order.
+pub fn plan_labels(out: &Outputs) -> Result<Vec<(String, String)>> {
+    let plan = collect(out.plan.clone().select([col("run_id"), col("label")]))?;
+    Ok(strs(&plan, "run_id")?
+        .into_iter()
+        .zip(strs(&plan, "label")?)
+        .filter_map(|(id, l)| Some((id?, l.unwrap_or_default())))
+        .collect())
+}
+
+/// The variant a run's label names: the label without its seed tokens (`wc-seed=2`), so that the
+/// seeds of one variant pool into one column.
+pub fn variant_of(label: &str) -> String {
+    let tokens: Vec<&str> = label
+        .split_whitespace()
+        .filter(|t| !t.split('=').next().unwrap_or("").ends_with("seed"))
+        .collect();
+    if tokens.is_empty() {
+        "all runs".into()
+    } else {
+        tokens.join(" ")
+    }
+}
+
+/// Per shape ratio (A/A0, D/D0, R/R0), one table: a row per dryness state, a column per variant
+/// (its seeds pooled: mean, and the range and run count when more than one run has the state),
+/// and the experimental values beside them: at their stated X/X0, or, when the source does not
+/// state it (the end of its drying), in the driest row. Runs that ended early give the states
+/// they finished. `labels` maps run ids to labels, in plan order (the column order).
+pub fn shape_by_dryness(
+    states: &[StateRow],
+    labels: &[(String, String)],
+    refs: &[RefPoint],
+    material: &str,
+) -> Vec<ResultTable> {
+    let variant = |run: &str| {
+        labels
+            .iter()
+            .find(|(id, _)| id == run)
+            .map(|(_, l)| variant_of(l))
+    };
+    let mut variants: Vec<String> = Vec::new();
+    for (id, _) in labels {
+        if let Some(v) = variant(id)
+            && states.iter().any(|s| s.run_id == *id)
+            && !variants.contains(&v)
+        {
+            variants.push(v);
+        }
+    }
+    let mut xs: Vec<f64> = states.iter().map(|s| s.x_over_x0).collect();
+    xs.sort_by(|a, b| b.total_cmp(a));
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    let driest = xs.last().copied().unwrap_or(1.0);
+    let mut tables = Vec::new();
+    for metric in ["A/A0", "D/D0", "R/R0"] {
+        let mut rows = Vec::new();
+        for &x in &xs {
+            let mut row = vec![num(Some(x))];
+            for v in &variants {
+                let vals: Vec<f64> = states
+                    .iter()
+                    .filter(|s| (s.x_over_x0 - x).abs() < 1e-6)
+                    .filter(|s| variant(&s.run_id).as_ref() == Some(v))
+                    .filter_map(|s| s.metrics.iter().find(|(m, _)| *m == metric))
+                    .map(|(_, value)| *value)
+                    .collect();
+                row.push(pooled(&vals));
+            }
+            let experiment: Vec<String> = refs
+                .iter()
+                .filter(|p| p.material == material && p.metric == metric)
+                .filter_map(|p| match p.x_over_x0 {
+                    Some(px) if (px - x).abs() < 1e-6 => {
+                        Some(format!("{} ({})", p.value, p.source))
+                    }
+                    None if (x - driest).abs() < 1e-6 && x < 1.0 - 1e-9 => {
+                        Some(format!("{} ({}, end of drying)", p.value, p.source))
+                    }
+                    _ => None,
+                })
+                .collect();
+            row.push(experiment.join("; "));
+            rows.push(row);
+        }
+        let mut header = vec!["X/X0".to_string()];
+        header.extend(variants.iter().cloned());
+        header.push("experiment".into());
+        tables.push(ResultTable {
+            title: format!("{metric} against X/X0"),
+            description: format!("{metric} at each dryness state per variant: the mean over its seeds, with the range and the number of runs in brackets when more than one run reached the state (runs that ended early give the states they finished); an aggregate's value is its mean over its cells. Experimental values stand at their stated X/X0, or, when the source does not state it (the end of its drying), in the driest row."),
+            header,
+            rows,
+        });
+    }
+    tables
+}
+
+/// "mean" of one value, "mean (min-max, n)" of several, "" of none.
+fn pooled(vals: &[f64]) -> String {
+    match vals.len() {
+        0 => String::new(),
+        1 => num(Some(vals[0])),
+        n => {
+            let mean = vals.iter().sum::<f64>() / n as f64;
+            let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            format!(
+                "{} ({}-{}, {n})",
+                num(Some(mean)),
+                num(Some(lo)),
+                num(Some(hi))
+            )
+        }
+    }
 }
 
 /// Per run and metric: signed mean error, RMSE and largest |error|, over all points and per regime.
@@ -422,7 +549,7 @@ pub fn error_summary(cmp: &[Comparison]) -> ResultTable {
                     .map(|e| e.abs())
                     .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))),
                 if unstated > 0 {
-                    format!("{unstated} at the last state")
+                    format!("{unstated} at the driest state")
                 } else {
                     String::new()
                 },
@@ -431,7 +558,7 @@ pub fn error_summary(cmp: &[Comparison]) -> ResultTable {
     }
     ResultTable {
         title: "Model versus experiment".into(),
-        description: "Per run and metric, model minus experiment: signed mean error, RMSE and largest absolute error over all points and in the paper's two regimes; points whose X/X0 the source does not state (the end of its drying) are compared with the run's last state when that state is dried (X/X0 < 1).".into(),
+        description: "Per run and metric, model minus experiment: signed mean error, RMSE and largest absolute error over all points and in the paper's two regimes; points whose X/X0 the source does not state (the end of its drying) are compared with the experiment's driest state (X/X0 < 1) in the runs that reached it.".into(),
         header: ["run", "metric", "scope", "points", "mean error", "RMSE", "max abs error", "note"].map(String::from).to_vec(),
         rows,
     }

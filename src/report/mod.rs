@@ -153,6 +153,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     }
     let material = exp.runs.first().map_or("apple", |r| r.material.as_str());
     let cmp = tables::compare(&states, &refs, material);
+    let labels = tables::plan_labels(&out)?;
     if states.iter().any(|s| s.x_over_x0 < 1.0 - 1e-9) {
         for (metric, file) in [
             ("A/A0", "area_vs_dryness.svg"),
@@ -162,10 +163,13 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
             let path = dir.join(file);
             write_file(
                 &path,
-                &shape_chart(&states, &refs, material, metric).render(),
+                &shape_chart(&states, &labels, &refs, material, metric).render(),
             )?;
             md.push_str(&format!("![{metric} against X/X0]({file})\n\n"));
             written.push(path);
+        }
+        for t in tables::shape_by_dryness(&states, &labels, &refs, material) {
+            md.push_str(&section(&t));
         }
     }
     if !cmp.is_empty() {
@@ -200,6 +204,7 @@ fn write_file(path: &Path, text: &str) -> crate::analysis::Result<()> {
 /// stated (the paper's Figs. 13-15).
 fn shape_chart(
     states: &[tables::StateRow],
+    labels: &[(String, String)],
     refs: &[reference::RefPoint],
     material: &str,
     metric: &str,
@@ -209,7 +214,10 @@ fn shape_chart(
     let mut series: Vec<Line> = runs
         .iter()
         .map(|run| Line {
-            name: run[..8.min(run.len())].to_string(),
+            name: labels
+                .iter()
+                .find(|(id, _)| id == run)
+                .map_or_else(|| run[..8.min(run.len())].to_string(), |(_, l)| l.clone()),
             points: states
                 .iter()
                 .filter(|s| s.run_id == *run)
