@@ -268,3 +268,24 @@ fn shape_table_pools_the_seeds_of_a_variant_and_an_early_end_is_not_the_end_of_d
     assert_eq!(runs, ["f1", "w1"]);
     assert!(cmp.iter().all(|c| (c.x_over_x0 - 0.2).abs() < 1e-12));
 }
+
+#[test]
+fn a_run_is_named_by_the_current_plan_not_by_its_record() {
+    // a manifest that gained an axis at its default keeps the run's id but renames it
+    let tmp = tempfile::tempdir().unwrap();
+    fixture(tmp.path());
+    let rec = tmp.path().join("fx/run_id=aaaaaaaaaaaaaaaa/run.json");
+    let text = std::fs::read_to_string(&rec).unwrap();
+    std::fs::write(
+        &rec,
+        text.replace("\"label\":\"A\"", "\"label\":\"old name\""),
+    )
+    .unwrap();
+    assert!(std::fs::read_to_string(&rec).unwrap().contains("old name"));
+    let out = Outputs::open(&tmp.path().join("fx")).unwrap();
+    let runs = out.query("SELECT label FROM runs ORDER BY run_id").unwrap();
+    assert_eq!(
+        cellsph::analysis::strs(&runs, "label").unwrap(),
+        vec![Some("A".to_string()), Some("B".to_string())]
+    );
+}

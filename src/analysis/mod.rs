@@ -219,10 +219,25 @@ impl Outputs {
         // the ids as one list value (a bare Series literal is a column, which is_in deprecates)
         let current =
             |lf: LazyFrame| lf.filter(col("run_id").is_in(lit(ids.clone()).implode(false), false));
+        // a run is named by the current plan's label: a manifest that gained an axis since
+        // the run was recorded (its id unchanged, the axis at its default) names it anew
+        let runs = current(runs_table(dir)?)
+            .join(
+                plan.clone()
+                    .select([col("run_id"), col("label").alias("plan_label")]),
+                [col("run_id")],
+                [col("run_id")],
+                JoinArgs::new(JoinType::Left),
+            )
+            .with_column(coalesce(&[col("plan_label"), col("label")]).alias("label"))
+            .drop(Selector::ByName {
+                names: ["plan_label".into()].into(),
+                strict: true,
+            });
         Ok(Outputs {
             dir: dir.to_path_buf(),
             plan,
-            runs: current(runs_table(dir)?),
+            runs,
             series: current(scan_runs_file(dir, "series.parquet", SERIES)?),
             states: current(scan_runs_file(dir, "states.parquet", STATES)?),
             frames: current(scan_runs_file(dir, "frames.parquet", FRAMES)?),
