@@ -66,6 +66,16 @@ for rep in $(seq 1 "$REPEATS"); do
   done
 done
 
+echo "== cellsph 1 -> 2 threads, interleaved: one scene stepped in alternating 1- and 2-thread blocks"
+for rep in $(seq 1 "$REPEATS"); do
+  "$H" bench dam-break --n "$N" --steps 600 --blocks 10 --threads 2 --scaling --summary json \
+    > "$OUT/interleaved_dam_n${N}_t2_r${rep}.json"
+done
+for cells in 1 4; do
+  "$H" bench cell --cells $cells --steps 1000 --blocks 10 --warmup 4000 --threads 2 --scaling --summary json \
+    > "$OUT/interleaved_cell_c${cells}_t2.json"
+done
+
 echo "== cellsph dam break at three sizes"
 for rep in $(seq 1 "$REPEATS"); do
   for n in 17 27 46; do

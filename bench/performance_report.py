@@ -103,6 +103,27 @@ for key, label, _ in codes:
         print('| %s | %.2fx | %.2fx |' % (label, s, best))
 print()
 
+inter = load('interleaved_dam_n*_t*_r*.json')
+inter_cell = load('interleaved_cell_c*_t*.json')
+if inter:
+    print('**Threads, 1 to 2, interleaved** (`harness bench --scaling`): one scene stepped in 10 pairs '
+          'of adjacent blocks, one block on a 1-thread pool and one on a 2-thread pool (ABBA order), '
+          'every step timed; the speed-up is the ratio of the two median step times. Two thread '
+          'counts timed milliseconds apart see the same load from other tenants, where separate '
+          'runs seconds apart do not (and a 2-thread step waits for the slower of two cores, so a '
+          'busy host biases their ratio low). The dam break over the repeats; the cell once each.\n')
+    print('| scene | repeats | ms/step 1 thread | ms/step 2 threads | speed-up (median over repeats) | least - largest |')
+    print('|---|---:|---:|---:|---:|---|')
+    sp = [d['speedup'] for d in inter.values()]
+    print('| dam break, n = %s | %d | %.2f | %.2f | %.2fx | %.2f - %.2f |' % (
+        n_side, len(sp), med([d['ms_per_step_median_1_thread'] for d in inter.values()]),
+        med([d['ms_per_step_median_threads'] for d in inter.values()]), med(sp), min(sp), max(sp)))
+    for _, d in sorted(inter_cell.items(), key=lambda kv: kv[1]['n_wall']):
+        print('| cell, %d wall + %d fluid | 1 | %.3f | %.3f | %.2fx | |' % (
+            d['n_wall'], d['n_fluid'], d['ms_per_step_median_1_thread'],
+            d['ms_per_step_median_threads'], d['speedup']))
+    print()
+
 scale = load('scale_n*_t*_r*.json')
 if scale:
     print('## Cost against particle count (cellsph dam break)\n')
@@ -179,8 +200,15 @@ row('2 threads: about 4x faster than PySPH', fmt(r, '.2f') + 'x', None if r is N
 one, two = per_rep('cellsph', 1), per_rep('cellsph', 2)
 r = med([ms(one[k]) / ms(two[k]) for k in one if k in two])
 best = (min(ms(d) for d in one.values()) / min(ms(d) for d in two.values())) if one and two else None
-row('1 -> 2 threads at least 1.8x (median of ratios; best over best beside it)',
-    fmt(r, '.2f') + 'x (%sx)' % fmt(best, '.2f'), None if r is None else r >= 1.8)
+if inter:
+    ri = med([d['speedup'] for d in inter.values()])
+    row('1 -> 2 threads at least 1.8x (interleaved, median over repeats; beside it separate runs: '
+        'median of ratios, best over best)',
+        '%sx (separate runs %sx, %sx)' % (fmt(ri, '.2f'), fmt(r, '.2f'), fmt(best, '.2f')),
+        None if ri is None else ri >= 1.8)
+else:
+    row('1 -> 2 threads at least 1.8x (median of ratios; best over best beside it)',
+        fmt(r, '.2f') + 'x (%sx)' % fmt(best, '.2f'), None if r is None else r >= 1.8)
 if scale:
     worst = max(max(v) / min(v) for v in spread.values())
     row('ns per particle-step at 5k, 20k, 100k within 25 %', 'largest / smallest %.2f' % worst, worst <= 1.25)

@@ -4,6 +4,7 @@
 
 use crate::model::kernel::Kernel;
 use crate::model::params::Params;
+use crate::model::system::System;
 use crate::scene;
 use crate::scene::dam_break::DamBreak;
 use serde_json::json;
@@ -17,7 +18,7 @@ struct Timing {
 }
 
 /// The profile of the timed steps, in ms per step per phase (when `--profile`).
-fn profile_json(sys: &crate::model::system::System, steps: usize) -> serde_json::Value {
+fn profile_json(sys: &System, steps: usize) -> serde_json::Value {
     match &sys.profile {
         Some(p) => serde_json::Value::Object(
             p.phases
@@ -29,7 +30,7 @@ fn profile_json(sys: &crate::model::system::System, steps: usize) -> serde_json:
     }
 }
 
-fn time_steps(sys: &mut crate::model::system::System, steps: usize) -> Timing {
+fn time_steps(sys: &mut System, steps: usize) -> Timing {
     let mut each = Vec::with_capacity(steps);
     let start = Instant::now();
     for _ in 0..steps {
@@ -46,6 +47,27 @@ fn time_steps(sys: &mut crate::model::system::System, steps: usize) -> Timing {
     }
 }
 
+/// The cell scene mid-inflation (the terms an inflation builds, the flux on) after `warmup` steps.
+pub fn cell_system(p: &Params, cells: usize, warmup: usize) -> Result<System, Vec<String>> {
+    let mut sys = scene::build(p, cells, false)?.system;
+    for f in &mut sys.flux {
+        f.on = true;
+    }
+    for _ in 0..warmup {
+        sys.step();
+    }
+    Ok(sys)
+}
+
+/// The dam break at n^3 fluid particles after `warmup` steps.
+pub fn dam_break_system(n: usize, warmup: usize) -> System {
+    let mut sys = DamBreak::new(n).build();
+    for _ in 0..warmup {
+        sys.step();
+    }
+    sys
+}
+
 /// The inflating scene of `cells` cells (1, or the pair or quad aggregate with its pectin springs
 /// and cell-cell repulsion), stepped `warmup` steps with the flux on, then `steps` timed steps.
 pub fn bench_cell(
@@ -56,15 +78,8 @@ pub fn bench_cell(
     threads: usize,
     profile: bool,
 ) -> Result<serde_json::Value, Vec<String>> {
-    // mid-inflation: the terms an inflation builds
-    let mut built = scene::build(p, cells, false)?;
-    let sys = &mut built.system;
-    for f in &mut sys.flux {
-        f.on = true;
-    }
-    for _ in 0..warmup {
-        sys.step();
-    }
+    let mut sys = cell_system(p, cells, warmup)?;
+    let sys = &mut sys;
     let fluid_pairs = sys.fluid_pairs_in_support();
     let wall_fluid_pairs = sys.nb.fw.total();
     let rebuilds_before = sys.nb.rebuilds;
@@ -104,10 +119,7 @@ pub fn bench_dam_break(
     profile: bool,
 ) -> serde_json::Value {
     let case = DamBreak::new(n);
-    let mut sys = case.build();
-    for _ in 0..warmup {
-        sys.step();
-    }
+    let mut sys = dam_break_system(n, warmup);
     let rebuilds_before = sys.nb.rebuilds;
     sys.profile = profile.then(Default::default);
     let timing = time_steps(&mut sys, steps);
@@ -166,4 +178,70 @@ pub fn bench_dam_break(
         "escaped_particles": escaped,
         "profile_ms_per_step": profile_json(&sys, steps),
     })
+}
+
+/// The 1 -> `threads` speed-up of a scene, measured so that the load of other tenants of a
+/// shared machine cancels: one scene (`build` makes it, warmed up) stepped in `blocks` pairs of
+/// adjacent blocks of `steps / blocks` steps, one block on a 1-thread pool and one on a
+/// `threads`-thread pool, in ABBA order (a drifting load favours neither), every step timed.
+/// Separate runs of 1 and 2 threads seconds apart see different load, and a 2-thread step
+/// waits for the slower of two cores, so their ratio is biased low on a busy host.
+/// The speed-up is the ratio of the two median step times; beside it the median, least and
+/// largest over the block pairs of the ratio of their medians.
+pub fn thread_scaling(
+    sys: &mut System,
+    threads: usize,
+    steps: usize,
+    blocks: usize,
+) -> Result<serde_json::Value, Vec<String>> {
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| vec![format!("cannot start {n} threads: {e}")])
+    };
+    let (one, many) = (pool(1)?, pool(threads)?);
+    let blocks = blocks.max(1);
+    let per_block = (steps / blocks).max(1);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (mut all_one, mut all_many, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for b in 0..blocks {
+        let mut times = [Vec::new(), Vec::new()];
+        let order = if b % 2 == 0 { [0, 1] } else { [1, 0] };
+        for k in order {
+            let p = if k == 0 { &one } else { &many };
+            let t = &mut times[k];
+            p.install(|| {
+                for _ in 0..per_block {
+                    let start = Instant::now();
+                    sys.step();
+                    t.push(start.elapsed().as_secs_f64());
+                }
+            });
+        }
+        all_one.extend_from_slice(&times[0]);
+        all_many.extend_from_slice(&times[1]);
+        let [mut a, mut b] = times;
+        ratios.push(median(&mut a) / median(&mut b));
+    }
+    let (m1, mn) = (median(&mut all_one), median(&mut all_many));
+    let least = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let largest = ratios.iter().copied().fold(0.0, f64::max);
+    let block_median = median(&mut ratios);
+    Ok(json!({
+        "threads": threads,
+        "blocks": blocks,
+        "steps_per_block": per_block,
+        "n_wall": sys.state.n_wall(),
+        "n_fluid": sys.state.n_fluid(),
+        "ms_per_step_median_1_thread": m1 * 1e3,
+        "ms_per_step_median_threads": mn * 1e3,
+        "speedup": m1 / mn,
+        "speedup_block_median": block_median,
+        "speedup_block_least": least,
+        "speedup_block_largest": largest,
+    }))
 }

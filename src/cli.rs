@@ -261,6 +261,14 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Measure the 1 -> --threads speed-up instead: the scene stepped in alternating blocks on a
+    /// 1-thread and a --threads pool (ABBA order, every step timed), --steps steps per thread
+    /// count in --blocks blocks each, so that the load of other tenants of the machine cancels.
+    #[arg(long)]
+    pub scaling: bool,
+    /// With --scaling: blocks per thread count.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    pub blocks: u64,
     #[arg(long, value_enum, default_value = "text")]
     pub summary: SummaryFormat,
     #[command(flatten)]

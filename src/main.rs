@@ -459,23 +459,40 @@ fn main() -> ExitCode {
                 Ok(p) => p,
                 Err(e) => return bad_input(&[format!("cannot start {threads} threads: {e}")]),
             };
-            let out = pool.install(|| match args.scene {
-                BenchScene::Cell => bench::bench_cell(
-                    &p,
-                    args.cells,
-                    args.warmup.unwrap_or(2000),
-                    args.steps,
-                    threads,
-                    args.profile,
-                ),
-                BenchScene::DamBreak => Ok(bench::bench_dam_break(
-                    args.n as usize,
-                    args.warmup.unwrap_or(10),
-                    args.steps,
-                    threads,
-                    args.profile,
-                )),
+            let warmup = args.warmup.unwrap_or(match args.scene {
+                BenchScene::Cell => 2000,
+                BenchScene::DamBreak => 10,
             });
+            let out = if args.scaling {
+                // both pools are the measurement's own: build and warm up outside them
+                pool.install(|| match args.scene {
+                    BenchScene::Cell => bench::cell_system(&p, args.cells, warmup),
+                    BenchScene::DamBreak => Ok(bench::dam_break_system(args.n as usize, warmup)),
+                })
+                .and_then(|mut sys| {
+                    let mut v =
+                        bench::thread_scaling(&mut sys, threads, args.steps, args.blocks as usize)?;
+                    v["scene"] = serde_json::json!(match args.scene {
+                        BenchScene::Cell => "cell",
+                        BenchScene::DamBreak => "dam-break",
+                    });
+                    v["warmup_steps"] = serde_json::json!(warmup);
+                    Ok(v)
+                })
+            } else {
+                pool.install(|| match args.scene {
+                    BenchScene::Cell => {
+                        bench::bench_cell(&p, args.cells, warmup, args.steps, threads, args.profile)
+                    }
+                    BenchScene::DamBreak => Ok(bench::bench_dam_break(
+                        args.n as usize,
+                        warmup,
+                        args.steps,
+                        threads,
+                        args.profile,
+                    )),
+                })
+            };
             match out {
                 Ok(v) => {
                     match args.summary {
