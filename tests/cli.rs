@@ -237,3 +237,50 @@ fn bench_dam_break_reports_the_peers_figures_and_refuses_a_bad_size() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("cells"));
 }
+
+#[test]
+fn bench_scaling_times_both_thread_counts_in_alternating_blocks() {
+    let out = harness()
+        .args([
+            "bench",
+            "dam-break",
+            "--n",
+            "6",
+            "--steps",
+            "8",
+            "--warmup",
+            "2",
+        ])
+        .args([
+            "--blocks",
+            "2",
+            "--threads",
+            "2",
+            "--scaling",
+            "--summary",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["scene"], "dam-break");
+    assert_eq!(
+        (v["blocks"].as_u64(), v["steps_per_block"].as_u64()),
+        (Some(2), Some(4))
+    );
+    assert_eq!(v["n_fluid"], 216);
+    let f = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}: {v}"));
+    let (one, two) = (
+        f("ms_per_step_median_1_thread"),
+        f("ms_per_step_median_threads"),
+    );
+    assert!(one > 0.0 && two > 0.0);
+    assert!((f("speedup") - one / two).abs() < 1e-9 * f("speedup"));
+    assert!(f("speedup_block_least") <= f("speedup_block_median"));
+    assert!(f("speedup_block_median") <= f("speedup_block_largest"));
+}
