@@ -209,3 +209,41 @@ fn a_flux_update_past_its_gain_bound_ends_unstable_by_flux_oscillation() {
     let r = single::run(&p, Scene::Single, Protocol::Inflation, 1, &mut |_, _| true).unwrap();
     assert_eq!(r.status_name(), "done", "{:?}", r.reason());
 }
+
+#[test]
+fn grouped_escape_search_finds_exactly_what_one_winding_number_each_finds() {
+    // a cell whose top is squashed flat: the fluid above the plane is now outside the wall, both
+    // the particles next to the new flat top and those deep in the old cap, far from every wall
+    // particle, which the grouped search decides one winding number per group
+    let p = small_params(1000, 3000);
+    let b = build(&p);
+    let mut s = b.system;
+    let top = s.state.wall.x.iter().map(|x| x.z).fold(f64::MIN, f64::max);
+    for x in &mut s.state.wall.x {
+        x.z = x.z.min(0.2 * top);
+    }
+    s.nb.update(&s.state, 2.0);
+    let far = (0..s.state.n_fluid())
+        .filter(|&i| s.nb.fw.of(i).is_empty())
+        .count();
+    assert!(
+        far > 100,
+        "{far} fluid particles with no wall particle in range"
+    );
+    let (st, topo, nb) = (&s.state, &s.topo, &s.nb);
+    let grouped = monitors::outside_particles(st, topo, nb, usize::MAX, true);
+    let each = monitors::outside_particles(st, topo, nb, usize::MAX, false);
+    let above = st.fluid.x.iter().filter(|x| x.z > 0.25 * top).count();
+    assert!(
+        each.outside.len() >= above,
+        "{} found outside, {above} above the plane",
+        each.outside.len()
+    );
+    assert_eq!(grouped.outside, each.outside);
+    assert!(
+        grouped.evaluations * 2 < each.evaluations,
+        "{} winding numbers grouped against {} one each",
+        grouped.evaluations,
+        each.evaluations
+    );
+}

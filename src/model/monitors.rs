@@ -193,17 +193,51 @@ pub fn winding_number(p: DVec3, x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
     omega / (4.0 * std::f64::consts::PI)
 }
 
-/// More than `max` fluid particles outside their cell's wall. Only particles that look outside
-/// (beyond the nearest wall particle along its normal) pay for the winding number.
+/// More than `max` fluid particles outside their cell's wall (see [`outside_particles`]).
 pub fn escape(
     s: &State,
     topo: &WallTopology,
     nb: &Neighbourhood,
     max: usize,
 ) -> Option<Instability> {
+    let found = outside_particles(s, topo, nb, max + 1, true);
+    let &(i, c) = found.outside.first()?;
+    (found.outside.len() > max).then(|| Instability {
+        monitor: "escape",
+        detail: format!(
+            "{} fluid particles are outside their wall (bound {max}); the first, fluid particle \
+             {i}, outside the wall of cell {c}",
+            found.outside.len()
+        ),
+    })
+}
+
+/// The fluid particles found outside their cell's wall, as (particle, cell), and how many
+/// winding numbers the search evaluated.
+pub struct Outside {
+    pub outside: Vec<(usize, usize)>,
+    pub evaluations: usize,
+}
+
+/// Up to `limit` fluid particles outside their cell's wall. Only particles that look outside
+/// (beyond the nearest wall particle along its normal, or, with no wall particle in range, far
+/// from the wall's centre) pay for the winding number (< 1/2 outside). With `grouped`, particles
+/// with no wall particle in range share one per group ([`FarGroups`]); without, each pays its own
+/// (the reference the grouped search is tested against).
+pub fn outside_particles(
+    s: &State,
+    topo: &WallTopology,
+    nb: &Neighbourhood,
+    limit: usize,
+    grouped: bool,
+) -> Outside {
     let (xf, xw) = (&s.fluid.x, &s.wall.x);
     let normals = vertex_normals(xw, &topo.triangles);
-    let mut outside = Vec::new();
+    let mut found = Outside {
+        outside: Vec::new(),
+        evaluations: 0,
+    };
+    let mut groups = FarGroups::new(xf.len());
     for (c, cell) in s.cells.iter().enumerate() {
         let tris = &topo.triangles[topo.cell_triangles[c].clone()];
         let centre = xw[cell.wall.clone()].iter().copied().sum::<DVec3>() / cell.wall.len() as f64;
@@ -211,6 +245,9 @@ pub fn escape(
             .iter()
             .map(|p| (*p - centre).length())
             .fold(f64::MAX, f64::min);
+        if grouped {
+            groups.join(s, nb, c, longest_edge(xw, tris));
+        }
         for i in cell.fluid.clone() {
             let nearest = nb.fw.of(i).iter().map(|&k| k as usize).min_by(|&a, &b| {
                 (xf[i] - xw[a])
@@ -221,21 +258,102 @@ pub fn escape(
                 Some(k) => (xf[i] - xw[k]).dot(normals[k]) > 0.0,
                 None => (xf[i] - centre).length() > 0.9 * r_in,
             };
-            if suspicious && winding_number(xf[i], xw, tris) < 0.5 {
-                outside.push((i, c));
-                if outside.len() > max {
-                    let (i, c) = outside[0];
-                    return Some(Instability {
-                        monitor: "escape",
-                        detail: format!(
-                            "{} fluid particles are outside their wall (bound {max}); the first, \
-                             fluid particle {i}, outside the wall of cell {c}",
-                            outside.len()
-                        ),
-                    });
+            if !suspicious {
+                continue;
+            }
+            let w = groups.winding_number(i, || {
+                found.evaluations += 1;
+                winding_number(xf[i], xw, tris)
+            });
+            if w < 0.5 {
+                found.outside.push((i, c));
+                if found.outside.len() >= limit {
+                    return found;
                 }
             }
         }
     }
-    None
+    found
+}
+
+/// The longest edge of the triangles [m].
+fn longest_edge(x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .flat_map(|t| {
+            let [a, b, c] = t.map(|i| x[i as usize]);
+            [(a - b).length(), (b - c).length(), (c - a).length()]
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Groups of fluid particles that provably have the same winding number, so that one
+/// evaluation (4000 triangles at the paper's resolution) serves the group. A particle with an
+/// empty wall-fluid list is farther than the list range R from every wall particle of its cell
+/// (the lists hold the pairs within R + skin and are rebuilt before any pair closes by the
+/// skin). Two such particles a distance d apart: every point between them is within d/2 of one
+/// of them, so farther than R - d/2 from every wall particle, and every point of a wall triangle
+/// lies within the triangle's longest edge L of a wall particle. So when R - d/2 > L the segment
+/// does not touch the wall, and the winding number, an integer off the wall, is the same at both
+/// ends. Neighbour pairs that pass this test are joined (union-find); in a fresh or flattened
+/// cell most of the interior is one group.
+struct FarGroups {
+    parent: Vec<u32>,
+    /// The winding number of each group root, once evaluated (NaN before).
+    value: Vec<f64>,
+}
+
+impl FarGroups {
+    fn new(n: usize) -> FarGroups {
+        FarGroups {
+            parent: (0..n as u32).collect(),
+            value: vec![f64::NAN; n],
+        }
+    }
+
+    fn root(&mut self, mut i: usize) -> usize {
+        while self.parent[i] as usize != i {
+            let up = self.parent[self.parent[i] as usize];
+            self.parent[i] = up;
+            i = up as usize;
+        }
+        i
+    }
+
+    /// Joins the far-from-wall neighbour pairs of cell `c` whose segment cannot touch its wall
+    /// (longest triangle edge `l_max`). Without wall-fluid lists nothing is known, nothing joins.
+    fn join(&mut self, s: &State, nb: &Neighbourhood, c: usize, l_max: f64) {
+        if !nb.want_wf || nb.wf_range <= 0.0 || nb.fw.offsets.is_empty() {
+            return;
+        }
+        let x = &s.fluid.x;
+        // R - d/2 > L  <=>  d < 2 (R - L)
+        let d_max = 2.0 * (nb.wf_range - l_max);
+        if d_max <= 0.0 {
+            return;
+        }
+        for i in s.cells[c].fluid.clone() {
+            if !nb.fw.of(i).is_empty() {
+                continue;
+            }
+            for &j in nb.ff.of(i) {
+                let j = j as usize;
+                if j > i && nb.fw.of(j).is_empty() && (x[i] - x[j]).length() < d_max {
+                    let (a, b) = (self.root(i), self.root(j));
+                    if a != b {
+                        self.parent[a.max(b)] = a.min(b) as u32;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The winding number of particle `i`'s group, evaluated by `eval` at `i` the first time.
+    fn winding_number(&mut self, i: usize, eval: impl FnOnce() -> f64) -> f64 {
+        let r = self.root(i);
+        if self.value[r].is_nan() {
+            self.value[r] = eval();
+        }
+        self.value[r]
+    }
 }
