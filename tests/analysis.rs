@@ -226,11 +226,13 @@ fn shape_table_pools_the_seeds_of_a_variant_and_an_early_end_is_not_the_end_of_d
         row("w1", 0, 1.0, 1.0),
         row("w1", 1, 0.5, 0.95),
         row("w1", 2, 0.2, 0.94),
+        row("i1", 0, 1.0, 1.0),
     ];
     let labels: Vec<(String, String)> = [
         ("f1", "wc-seed=1 ablation=full"),
         ("f2", "wc-seed=2 ablation=full"),
         ("w1", "wc-seed=1 ablation=no-wc"),
+        ("i1", "case=inflation-only"),
     ]
     .map(|(a, b)| (a.to_string(), b.to_string()))
     .to_vec();
@@ -261,7 +263,8 @@ fn shape_table_pools_the_seeds_of_a_variant_and_an_early_end_is_not_the_end_of_d
         t.rows[2],
         ["0.2000", "0.5000", "0.9400", "0.4 (hand, end of drying)"]
     );
-    // the end-of-drying point meets the driest state (0.2) of f1 and w1, not f2's last (0.5)
+    // the inflation-only case has no column; the end-of-drying point meets the driest state (0.2)
+    // of f1 and w1, not f2's last (0.5), nor i1's fresh state
     let cmp = tables::compare(&states, &[end], "apple");
     let mut runs: Vec<&str> = cmp.iter().map(|c| c.run_id.as_str()).collect();
     runs.sort();

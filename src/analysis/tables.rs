@@ -417,7 +417,8 @@ pub fn variant_of(label: &str) -> String {
 /// (its seeds pooled: mean, and the range and run count when more than one run has the state),
 /// and the experimental values beside them: at their stated X/X0, or, when the source does not
 /// state it (the end of its drying), in the driest row. Runs that ended early give the states
-/// they finished. `labels` maps run ids to labels, in plan order (the column order).
+/// they finished; variants that never dried get no column. `labels` maps run ids to labels, in
+/// plan order (the column order).
 pub fn shape_by_dryness(
     states: &[StateRow],
     labels: &[(String, String)],
@@ -432,8 +433,11 @@ pub fn shape_by_dryness(
     };
     let mut variants: Vec<String> = Vec::new();
     for (id, _) in labels {
+        // a variant that never dried (an inflation case beside drying ones) has nothing to show
         if let Some(v) = variant(id)
-            && states.iter().any(|s| s.run_id == *id)
+            && states
+                .iter()
+                .any(|s| s.run_id == *id && s.x_over_x0 < 1.0 - 1e-9)
             && !variants.contains(&v)
         {
             variants.push(v);
