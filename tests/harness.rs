@@ -114,7 +114,7 @@ fn a_grid_runs_records_and_a_second_run_simulates_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let m = write_manifest(
         dir.path(),
-        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\n"),
+        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\nwc-seed = [1, 2]\n"),
     );
     let out = dir.path().join("runs");
     let first = run(&m, &out, &["--jobs", "2", "--oversubscribe"]);
@@ -333,7 +333,7 @@ fn report_is_byte_identical_twice_and_query_joins_plan_and_states() {
     let dir = tempfile::tempdir().unwrap();
     let m = write_manifest(
         dir.path(),
-        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\n"),
+        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\nwc-seed = [1, 2]\n"),
     );
     let out = dir.path().join("runs");
     assert!(
@@ -388,10 +388,12 @@ fn report_is_byte_identical_twice_and_query_joins_plan_and_states() {
     ] {
         assert!(readme.contains(section), "report lacks {section}");
     }
+    // a seed names a sample, not a setting: no MCE against it
+    assert!(!readme.contains("## MCE against wc-seed"), "{readme}");
     let q = harness()
         .arg("query")
         .arg(out.join("tiny"))
-        .args(["--format", "csv", "--sql", "SELECT p.p_permeability, s.x_over_x0, s.mce_percent FROM plan p JOIN states s ON p.run_id = s.run_id ORDER BY p.p_permeability"])
+        .args(["--format", "csv", "--sql", "SELECT p.p_permeability, s.x_over_x0, s.mce_percent FROM plan p JOIN states s ON p.run_id = s.run_id WHERE p.p_wc_seed = 1 ORDER BY p.p_permeability"])
         .output()
         .unwrap();
     assert!(q.status.success(), "{}", String::from_utf8_lossy(&q.stderr));

@@ -23,11 +23,13 @@ fn section(t: &ResultTable) -> String {
     format!("## {}\n\n{}\n\n{}\n", t.title, t.description, t.markdown())
 }
 
-/// Numeric parameters that vary (plan columns whose values parse as numbers).
+/// Numeric parameters that vary (plan columns whose values parse as numbers), except seeds: a
+/// seed names a sample, so the MCE has no trend against it.
 fn numeric_axes(out: &Outputs, varying: &[String]) -> crate::analysis::Result<Vec<String>> {
     let plan = out.plan.clone().collect().map_err(|e| e.to_string())?;
     Ok(varying
         .iter()
+        .filter(|v| !v.ends_with("_seed"))
         .filter(|v| {
             plan.column(v)
                 .map(|c| c.dtype().is_primitive_numeric())
