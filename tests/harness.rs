@@ -114,7 +114,7 @@ fn a_grid_runs_records_and_a_second_run_simulates_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let m = write_manifest(
         dir.path(),
-        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\nwc-seed = [1, 2]\n"),
+        &format!("{TINY}[grid.product]\npermeability = [2.5e-5, 2.5e-6]\n"),
     );
     let out = dir.path().join("runs");
     let first = run(&m, &out, &["--jobs", "2", "--oversubscribe"]);
