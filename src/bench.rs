@@ -181,7 +181,7 @@ pub fn bench_dam_break(
 }
 
 /// The 1 -> `threads` speed-up of a scene, measured so that the load of other tenants of a
-/// shared machine cancels: one scene (`build` makes it, warmed up) stepped in `blocks` pairs of
+/// shared machine cancels: one warmed-up scene stepped in `blocks` pairs of
 /// adjacent blocks of `steps / blocks` steps, one block on a 1-thread pool and one on a
 /// `threads`-thread pool, in ABBA order (a drifting load favours neither), every step timed.
 /// Separate runs of 1 and 2 threads seconds apart see different load, and a 2-thread step
@@ -224,8 +224,8 @@ pub fn thread_scaling(
         }
         all_one.extend_from_slice(&times[0]);
         all_many.extend_from_slice(&times[1]);
-        let [mut a, mut b] = times;
-        ratios.push(median(&mut a) / median(&mut b));
+        let [mut t1, mut tn] = times;
+        ratios.push(median(&mut t1) / median(&mut tn));
     }
     let (m1, mn) = (median(&mut all_one), median(&mut all_many));
     let least = ratios.iter().copied().fold(f64::INFINITY, f64::min);

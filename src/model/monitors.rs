@@ -200,7 +200,7 @@ pub fn escape(
     nb: &Neighbourhood,
     max: usize,
 ) -> Option<Instability> {
-    let found = outside_particles(s, topo, nb, max + 1, true);
+    let found = outside_particles(s, topo, nb, max.saturating_add(1), true);
     let &(i, c) = found.outside.first()?;
     (found.outside.len() > max).then(|| Instability {
         monitor: "escape",
@@ -245,9 +245,8 @@ pub fn outside_particles(
             .iter()
             .map(|p| (*p - centre).length())
             .fold(f64::MAX, f64::min);
-        if grouped {
-            groups.join(s, nb, c, longest_edge(xw, tris));
-        }
+        // the groups are built the first time a far particle of this cell needs them
+        let mut joined = !grouped;
         for i in cell.fluid.clone() {
             let nearest = nb.fw.of(i).iter().map(|&k| k as usize).min_by(|&a, &b| {
                 (xf[i] - xw[a])
@@ -260,6 +259,10 @@ pub fn outside_particles(
             };
             if !suspicious {
                 continue;
+            }
+            if nearest.is_none() && !joined {
+                groups.join(s, nb, c, longest_edge(xw, tris));
+                joined = true;
             }
             let w = groups.winding_number(i, || {
                 found.evaluations += 1;
