@@ -30,14 +30,19 @@ fn profile_json(sys: &System, steps: usize) -> serde_json::Value {
     }
 }
 
-fn time_steps(sys: &mut System, steps: usize) -> Timing {
-    let mut each = Vec::with_capacity(steps);
-    let start = Instant::now();
+/// Steps `steps` times, appending each step's wall time [s] to `each`.
+fn timed_steps(sys: &mut System, steps: usize, each: &mut Vec<f64>) {
     for _ in 0..steps {
         let t = Instant::now();
         sys.step();
         each.push(t.elapsed().as_secs_f64());
     }
+}
+
+fn time_steps(sys: &mut System, steps: usize) -> Timing {
+    let mut each = Vec::with_capacity(steps);
+    let start = Instant::now();
+    timed_steps(sys, steps, &mut each);
     let total = start.elapsed().as_secs_f64();
     each.sort_by(f64::total_cmp);
     Timing {
@@ -214,13 +219,7 @@ pub fn thread_scaling(
         for k in order {
             let p = if k == 0 { &one } else { &many };
             let t = &mut times[k];
-            p.install(|| {
-                for _ in 0..per_block {
-                    let start = Instant::now();
-                    sys.step();
-                    t.push(start.elapsed().as_secs_f64());
-                }
-            });
+            p.install(|| timed_steps(sys, per_block, t));
         }
         all_one.extend_from_slice(&times[0]);
         all_many.extend_from_slice(&times[1]);

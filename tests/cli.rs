@@ -178,20 +178,12 @@ fn readme_documents_every_output_column() {
     }
 }
 
-#[test]
-fn bench_dam_break_reports_the_peers_figures_and_refuses_a_bad_size() {
+/// `harness bench ARGS --summary json`, which must succeed, as JSON.
+fn bench_json(args: &[&str]) -> serde_json::Value {
     let out = harness()
-        .args([
-            "bench",
-            "dam-break",
-            "--n",
-            "6",
-            "--steps",
-            "5",
-            "--warmup",
-            "2",
-        ])
-        .args(["--threads", "1", "--profile", "--summary", "json"])
+        .arg("bench")
+        .args(args)
+        .args(["--summary", "json"])
         .output()
         .unwrap();
     assert!(
@@ -199,7 +191,23 @@ fn bench_dam_break_reports_the_peers_figures_and_refuses_a_bad_size() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn bench_dam_break_reports_the_peers_figures_and_refuses_a_bad_size() {
+    let v = bench_json(&[
+        "dam-break",
+        "--n",
+        "6",
+        "--steps",
+        "5",
+        "--warmup",
+        "2",
+        "--threads",
+        "1",
+        "--profile",
+    ]);
     assert_eq!(v["n_fluid"], 216);
     assert_eq!(v["steps"], 5);
     for key in [
@@ -240,34 +248,20 @@ fn bench_dam_break_reports_the_peers_figures_and_refuses_a_bad_size() {
 
 #[test]
 fn bench_scaling_times_both_thread_counts_in_alternating_blocks() {
-    let out = harness()
-        .args([
-            "bench",
-            "dam-break",
-            "--n",
-            "6",
-            "--steps",
-            "8",
-            "--warmup",
-            "2",
-        ])
-        .args([
-            "--blocks",
-            "2",
-            "--threads",
-            "2",
-            "--scaling",
-            "--summary",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = bench_json(&[
+        "dam-break",
+        "--n",
+        "6",
+        "--steps",
+        "8",
+        "--warmup",
+        "2",
+        "--blocks",
+        "2",
+        "--threads",
+        "2",
+        "--scaling",
+    ]);
     assert_eq!(v["scene"], "dam-break");
     assert_eq!(
         (v["blocks"].as_u64(), v["steps_per_block"].as_u64()),

@@ -399,12 +399,18 @@ pub fn plan_labels(out: &Outputs) -> Result<Vec<(String, String)>> {
         .collect())
 }
 
+/// Whether a parameter (as a key, `wc-seed`, or a plan column, `p_wc_seed`) is a seed: it names
+/// a sample, not a setting, so runs differing only in it are repeats of one variant.
+pub fn is_seed(name: &str) -> bool {
+    name.ends_with("seed")
+}
+
 /// The variant a run's label names: the label without its seed tokens (`wc-seed=2`), so that the
 /// seeds of one variant pool into one column.
 pub fn variant_of(label: &str) -> String {
     let tokens: Vec<&str> = label
         .split_whitespace()
-        .filter(|t| !t.split('=').next().unwrap_or("").ends_with("seed"))
+        .filter(|t| !is_seed(t.split('=').next().unwrap_or("")))
         .collect();
     if tokens.is_empty() {
         "all runs".into()
@@ -425,13 +431,12 @@ pub fn shape_by_dryness(
     refs: &[RefPoint],
     material: &str,
 ) -> Vec<ResultTable> {
-    let variant = |run: &str| {
-        labels
-            .iter()
-            .find(|(id, _)| id == run)
-            .map(|(_, l)| variant_of(l))
-    };
-    let mut variants: Vec<String> = Vec::new();
+    let of_run: std::collections::HashMap<&str, String> = labels
+        .iter()
+        .map(|(id, l)| (id.as_str(), variant_of(l)))
+        .collect();
+    let variant = |run: &str| of_run.get(run);
+    let mut variants: Vec<&String> = Vec::new();
     for (id, _) in labels {
         // a variant that never dried (an inflation case beside drying ones) has nothing to show
         if let Some(v) = variant(id)
@@ -456,7 +461,7 @@ pub fn shape_by_dryness(
                 let vals: Vec<f64> = states
                     .iter()
                     .filter(|s| (s.x_over_x0 - x).abs() < 1e-6)
-                    .filter(|s| variant(&s.run_id).as_ref() == Some(v))
+                    .filter(|s| variant(&s.run_id) == Some(*v))
                     .filter_map(|s| s.metrics.iter().find(|(m, _)| *m == metric))
                     .map(|(_, value)| *value)
                     .collect();
@@ -479,7 +484,7 @@ pub fn shape_by_dryness(
             rows.push(row);
         }
         let mut header = vec!["X/X0".to_string()];
-        header.extend(variants.iter().cloned());
+        header.extend(variants.iter().map(|v| v.to_string()));
         header.push("experiment".into());
         tables.push(ResultTable {
             title: format!("{metric} against X/X0"),

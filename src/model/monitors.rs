@@ -237,7 +237,8 @@ pub fn outside_particles(
         outside: Vec::new(),
         evaluations: 0,
     };
-    let mut groups = FarGroups::new(xf.len());
+    // built the first time a far particle needs them (a healthy cell never does)
+    let mut groups: Option<FarGroups> = None;
     for (c, cell) in s.cells.iter().enumerate() {
         let tris = &topo.triangles[topo.cell_triangles[c].clone()];
         let centre = xw[cell.wall.clone()].iter().copied().sum::<DVec3>() / cell.wall.len() as f64;
@@ -261,13 +262,23 @@ pub fn outside_particles(
                 continue;
             }
             if nearest.is_none() && !joined {
-                groups.join(s, nb, c, longest_edge(xw, tris));
+                groups.get_or_insert_with(|| FarGroups::new(xf.len())).join(
+                    s,
+                    nb,
+                    c,
+                    longest_edge(xw, tris),
+                );
                 joined = true;
             }
-            let w = groups.winding_number(i, || {
+            let mut eval = || {
                 found.evaluations += 1;
                 winding_number(xf[i], xw, tris)
-            });
+            };
+            // a particle near the wall is in no group: it pays its own
+            let w = match (&mut groups, nearest) {
+                (Some(g), None) => g.winding_number(i, eval),
+                _ => eval(),
+            };
             if w < 0.5 {
                 found.outside.push((i, c));
                 if found.outside.len() >= limit {
