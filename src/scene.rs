@@ -486,6 +486,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
         wall_fixed: false,
         profile: None,
         damping_split: damping_split(p),
+        triangle_area: Vec::new(),
     };
     // t = 0: densities of the placement, reference density per the rho0 mode, forces.
     system.nb.update(&system.state, Kernel::SUPPORT);

@@ -416,3 +416,27 @@ fn per_particle_h_lists_hold_exactly_the_pairs_within_reach() {
         assert_eq!(got, want, "fluid {i}");
     }
 }
+
+#[test]
+fn each_cells_wall_area_is_the_bits_of_its_serial_sum() {
+    // the evaluation sums triangle areas computed in parallel; a run must not depend on the
+    // thread count, so each cell's area is the serial sum over its triangles, to the last bit
+    let mut s = pair(&small_params(200, 250));
+    let mut rng = SplitMix64::new(7);
+    for x in &mut s.state.wall.x {
+        *x += 2e-7
+            * DVec3::new(
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+                rng.uniform() - 0.5,
+            );
+    }
+    s.evaluate();
+    assert_eq!(s.wall_area.len(), 2);
+    for c in 0..2 {
+        let tris = &s.topo.triangles[s.topo.cell_triangles[c].clone()];
+        let serial = cellsph::model::measure::surface_area(&s.state.wall.x, tris);
+        assert!(serial > 0.0);
+        assert_eq!(s.wall_area[c].to_bits(), serial.to_bits(), "cell {c}");
+    }
+}

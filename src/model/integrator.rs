@@ -89,20 +89,21 @@ impl System {
         self.evaluate();
         let s = &mut self.state;
         if !self.wall_fixed {
-            for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
-                *v += half * *a;
-            }
+            kick(&mut s.wall.v, &s.wall.a, half);
         }
-        s.fluid
-            .v
-            .par_iter_mut()
-            .zip(s.fluid.a.par_iter())
-            .with_min_len(512)
-            .for_each(|(v, a)| *v += half * *a);
+        kick(&mut s.fluid.v, &s.fluid.a, half);
         s.t += dt;
         s.step += 1;
         self.mark("last kick");
     }
+}
+
+/// v += dt/2 a.
+fn kick(v: &mut [glam::DVec3], a: &[glam::DVec3], half: f64) {
+    v.par_iter_mut()
+        .zip(a.par_iter())
+        .with_min_len(512)
+        .for_each(|(v, a)| *v += half * *a);
 }
 
 /// v += dt/2 a; x += dt v; v_pred = v + dt/2 a.

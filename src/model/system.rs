@@ -72,6 +72,8 @@ pub struct System {
     /// The wall damping when it is integrated bond by bond between the kick and the drift
     /// (`damping-integration = pairwise_exact`); then it is not among `terms`.
     pub damping_split: Option<crate::model::damping_split::PairwiseExactDamping>,
+    /// Scratch: the area of every wall triangle at the last evaluation [m^2].
+    pub triangle_area: Vec<f64>,
 }
 
 impl System {
@@ -167,10 +169,23 @@ impl System {
         } else {
             s.cells.len()
         };
+        if cells > 0 {
+            // the triangle areas in parallel (a serial pass here also lets the idle worker fall
+            // asleep before the last kick), each cell's sum then in triangle order, so the area
+            // is the bits of measure::surface_area
+            let (x, tris) = (&s.wall.x, &self.topo.triangles);
+            self.triangle_area.resize(tris.len(), 0.0);
+            self.triangle_area
+                .par_iter_mut()
+                .zip(tris.par_iter())
+                .with_min_len(512)
+                .for_each(|(a, t)| *a = measure::triangle_area(x, t));
+        }
         for c in 0..cells {
             self.mean_pressure[c] = sph::mean_pressure(&s.fluid, s.cells[c].fluid.clone());
-            let tris = &self.topo.triangles[self.topo.cell_triangles[c].clone()];
-            self.wall_area[c] = measure::surface_area(&s.wall.x, tris);
+            self.wall_area[c] = self.triangle_area[self.topo.cell_triangles[c].clone()]
+                .iter()
+                .sum();
         }
         self.mark("accelerations, cell pressure and area");
     }

@@ -194,6 +194,7 @@ impl DamBreak {
             uniform_inv_h: None,
             wall_fixed: true,
             damping_split: None,
+            triangle_area: Vec::new(),
             profile: None,
         };
         sys.evaluate();

@@ -24,13 +24,14 @@ pub fn enclosed_volume(x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
 
 /// Sum of triangle areas [m^2].
 pub fn surface_area(x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
-    triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| x[i as usize]);
-            0.5 * (b - a).cross(c - a).length()
-        })
-        .sum()
+    triangles.iter().map(|t| triangle_area(x, t)).sum()
+}
+
+/// Area of one triangle [m^2].
+#[inline]
+pub fn triangle_area(x: &[DVec3], t: &[u32; 3]) -> f64 {
+    let [a, b, c] = t.map(|i| x[i as usize]);
+    0.5 * (b - a).cross(c - a).length()
 }
 
 /// Mean of the vertices that the triangles use.
