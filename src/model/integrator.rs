@@ -3,7 +3,7 @@
 //!   v^{n+1/2} = v^n + dt/2 a^n;   x^{n+1} = x^n + dt v^{n+1/2}
 //!   mass transfer, smoothing-length update, neighbour-list check
 //!   forces at x^{n+1} with v* = v^{n+1/2} + dt/2 a^n in the velocity-dependent terms
-//!   v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}
+//!   v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}   (in the pass that computes a^{n+1})
 //!
 //! With `damping-integration = pairwise_exact` the wall damping is not in a^n: the wall's
 //! v^{n+1/2} is damped exactly over dt (damping_split.rs) after its kick and before its drift.
@@ -21,37 +21,27 @@ impl System {
             p.start();
         }
         let s = &mut self.state;
-        if let (false, Some(damping)) = (self.wall_fixed, &self.damping_split) {
-            for (v, a) in s.wall.v.iter_mut().zip(&s.wall.a) {
-                *v += half * *a;
+        let (w, f) = (&mut s.wall, &mut s.fluid);
+        let (bonds, damping, fixed) = (&self.topo.bonds, &self.damping_split, self.wall_fixed);
+        let wall = || match (fixed, damping) {
+            (true, _) => {}
+            (false, Some(damping)) => {
+                for (v, a) in w.v.iter_mut().zip(&w.a) {
+                    *v += half * *a;
+                }
+                damping.apply(bonds, &w.x, &mut w.v, w.mass, dt);
+                for ((x, v), (vp, a)) in w.x.iter_mut().zip(&w.v).zip(w.v_pred.iter_mut().zip(&w.a))
+                {
+                    *x += dt * *v;
+                    *vp = *v + half * *a;
+                }
             }
-            damping.apply(&self.topo.bonds, &s.wall.x, &mut s.wall.v, s.wall.mass, dt);
-            for ((x, v), (vp, a)) in s
-                .wall
-                .x
-                .iter_mut()
-                .zip(&s.wall.v)
-                .zip(s.wall.v_pred.iter_mut().zip(&s.wall.a))
-            {
-                *x += dt * *v;
-                *vp = *v + half * *a;
-            }
-        } else if !self.wall_fixed {
-            kick_drift(
-                &mut s.wall.x,
-                &mut s.wall.v,
-                &mut s.wall.v_pred,
-                &s.wall.a,
-                dt,
-            );
-        }
-        kick_drift(
-            &mut s.fluid.x,
-            &mut s.fluid.v,
-            &mut s.fluid.v_pred,
-            &s.fluid.a,
-            dt,
-        );
+            (false, None) => kick_drift(&mut w.x, &mut w.v, &mut w.v_pred, &w.a, dt),
+        };
+        // wall and fluid side by side: one fork-join instead of two in a row
+        rayon::join(wall, || {
+            kick_drift(&mut f.x, &mut f.v, &mut f.v_pred, &f.a, dt)
+        });
         for (c, flux) in self.flux.iter_mut().enumerate() {
             if let Some(target) = flux.drain_to {
                 let before = s.fluid_mass(c);
@@ -86,24 +76,12 @@ impl System {
         let s = &mut self.state;
         smoothing::update(&mut s.fluid, &s.cells, self.h0, self.h_update);
         self.mark("smoothing length");
-        self.evaluate();
+        // the last kick v += dt/2 a rides in the pass that computes a
+        self.evaluate_then_kick(Some(half));
         let s = &mut self.state;
-        if !self.wall_fixed {
-            kick(&mut s.wall.v, &s.wall.a, half);
-        }
-        kick(&mut s.fluid.v, &s.fluid.a, half);
         s.t += dt;
         s.step += 1;
-        self.mark("last kick");
     }
-}
-
-/// v += dt/2 a.
-fn kick(v: &mut [glam::DVec3], a: &[glam::DVec3], half: f64) {
-    v.par_iter_mut()
-        .zip(a.par_iter())
-        .with_min_len(512)
-        .for_each(|(v, a)| *v += half * *a);
 }
 
 /// v += dt/2 a; x += dt v; v_pred = v + dt/2 a.

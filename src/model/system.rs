@@ -100,6 +100,12 @@ impl System {
     /// Density, pressure, all forces and the accelerations at the current positions (using the
     /// predicted velocities already in `v_pred`).
     pub fn evaluate(&mut self) {
+        self.evaluate_then_kick(None);
+    }
+
+    /// [`Self::evaluate`], and with `Some(dt/2)` the step's last kick v += dt/2 a in the same
+    /// pass as the accelerations (one pass over the particles instead of two).
+    pub(crate) fn evaluate_then_kick(&mut self, kick: Option<f64>) {
         let rebuilt = self.nb.update(&self.state, Kernel::SUPPORT);
         self.mark(if rebuilt {
             "neighbour rebuilds"
@@ -131,7 +137,7 @@ impl System {
             }
         }
         let mut forces = std::mem::take(&mut self.forces);
-        forces.clear();
+        forces.clear(!self.wall_fixed);
         self.mark("clear forces");
         {
             let mut profile = self.profile.take();
@@ -145,22 +151,38 @@ impl System {
             self.profile = profile;
         }
         let s = &mut self.state;
-        // fixed walls keep a = 0 (their forces are not computed either)
-        if !self.wall_fixed {
-            let inv_mw = 1.0 / s.wall.mass;
-            s.wall
-                .a
-                .par_iter_mut()
-                .zip(forces.wall.par_iter())
+        let (w, fl) = (&mut s.wall, &mut s.fluid);
+        let wall_side = || {
+            let inv_mw = 1.0 / w.mass;
+            w.a.par_iter_mut()
+                .zip(w.v.par_iter_mut().zip(forces.wall.par_iter()))
                 .with_min_len(1024)
-                .for_each(|(a, f)| *a = *f * inv_mw);
+                .for_each(|(a, (v, f))| {
+                    *a = *f * inv_mw;
+                    if let Some(half) = kick {
+                        *v += half * *a;
+                    }
+                })
+        };
+        let mut fluid_side = || {
+            fl.a.par_iter_mut()
+                .zip(fl.v.par_iter_mut())
+                .zip(forces.fluid.par_iter().zip(fl.m.par_iter()))
+                .with_min_len(1024)
+                .for_each(|((a, v), (f, m))| {
+                    *a = *f / *m;
+                    if let Some(half) = kick {
+                        *v += half * *a;
+                    }
+                })
+        };
+        // fixed walls keep a = 0 and v = 0 (their forces are not computed either); otherwise
+        // wall and fluid side by side, one fork-join instead of two in a row
+        if self.wall_fixed {
+            fluid_side();
+        } else {
+            rayon::join(wall_side, fluid_side);
         }
-        s.fluid
-            .a
-            .par_iter_mut()
-            .zip(forces.fluid.par_iter().zip(s.fluid.m.par_iter()))
-            .with_min_len(1024)
-            .for_each(|(a, (f, m))| *a = *f / *m);
         self.forces = forces;
         // per-cell pressure and area feed the mass transfer and the measurements of cell scenes;
         // a scene without mass transfer (the dam break) needs neither
@@ -187,7 +209,11 @@ impl System {
                 .iter()
                 .sum();
         }
-        self.mark("accelerations, cell pressure and area");
+        self.mark(if kick.is_some() {
+            "accelerations and last kick, cell pressure and area"
+        } else {
+            "accelerations, cell pressure and area"
+        });
     }
 
     /// Current rest length of every bond: l0 (1 - min(0.8, beta (1 - X/X0) xi)) [m].

@@ -85,23 +85,28 @@ impl Neighbourhood {
                 .reduce(|| 0.0, nan_max)
                 .sqrt()
         };
-        let d_wall = if self.walls_fixed {
-            0.0
-        } else {
-            max_disp(&s.wall.x, &self.x_wall_ref)
+        let d_wall = || {
+            if self.walls_fixed {
+                0.0
+            } else {
+                max_disp(&s.wall.x, &self.x_wall_ref)
+            }
         };
         // the fluid's largest displacement and largest growth of h, in one pass; a pair's
         // support 2 h_ij grows by at most 2 x the largest growth of one h
         let pair_max = |a: (f64, f64), b: (f64, f64)| (nan_max(a.0, b.0), nan_max(a.1, b.1));
-        let (d2_fluid, dh) = s
-            .fluid
-            .x
-            .par_iter()
-            .zip(self.x_fluid_ref.par_iter())
-            .zip(s.fluid.h.par_iter().zip(self.h_ref.par_iter()))
-            .with_min_len(4096)
-            .map(|((x, xr), (h, hr))| ((*x - *xr).length_squared(), h - hr))
-            .reduce(|| (0.0, 0.0), pair_max);
+        let fluid = || {
+            s.fluid
+                .x
+                .par_iter()
+                .zip(self.x_fluid_ref.par_iter())
+                .zip(s.fluid.h.par_iter().zip(self.h_ref.par_iter()))
+                .with_min_len(4096)
+                .map(|((x, xr), (h, hr))| ((*x - *xr).length_squared(), h - hr))
+                .reduce(|| (0.0, 0.0), pair_max)
+        };
+        // wall and fluid side by side: one fork-join instead of two in a row
+        let (d_wall, (d2_fluid, dh)) = rayon::join(d_wall, fluid);
         let d = nan_max(d2_fluid.sqrt(), d_wall);
         let growth = support * dh.max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)

@@ -78,15 +78,25 @@ pub(crate) fn add_wall_fluid_pairs(ctx: &Ctx, out: &mut Forces, f: impl Fn(f64) 
     let nb = ctx.nb;
     let fw = &nb.fw;
     if !ctx.wall_forces {
-        gather(&mut out.fluid, |i| {
-            let xi = xf[i];
-            let mut acc = DVec3::ZERO;
-            for &k in fw.of(i) {
-                let d = xi - xw[k as usize];
-                acc += f(d.length_squared()) * d;
-            }
-            acc
-        });
+        // fixed walls (a benchmark tank): only the few fluid particles near them have pairs,
+        // so the rows without any are skipped rather than read and written back unchanged
+        out.fluid
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, o)| {
+                let row = fw.of(i);
+                if row.is_empty() {
+                    return;
+                }
+                let xi = xf[i];
+                let mut acc = DVec3::ZERO;
+                for &k in row {
+                    let d = xi - xw[k as usize];
+                    acc += f(d.length_squared()) * d;
+                }
+                *o += acc;
+            });
         return;
     }
     let mut pair = std::mem::take(&mut out.scratch);

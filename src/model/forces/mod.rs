@@ -58,10 +58,16 @@ impl Forces {
             scratch_scalar: Vec::new(),
         }
     }
-    pub fn clear(&mut self) {
+    /// Zeroes the fluid forces, and the wall forces unless `walls` is false (fixed walls: their
+    /// forces are neither computed nor read).
+    pub fn clear(&mut self, walls: bool) {
         use rayon::prelude::*;
-        for v in [&mut self.wall, &mut self.fluid] {
-            v.par_chunks_mut(4096).for_each(|c| c.fill(DVec3::ZERO));
+        let zero = |v: &mut Vec<DVec3>| v.par_chunks_mut(4096).for_each(|c| c.fill(DVec3::ZERO));
+        let (w, f) = (&mut self.wall, &mut self.fluid);
+        if walls {
+            rayon::join(|| zero(w), || zero(f));
+        } else {
+            zero(f);
         }
     }
 }
