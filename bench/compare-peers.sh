@@ -5,10 +5,12 @@
 # side) and the default
 # `harness simulate`, and writes reports/performance/README.md from the figures.
 #
-# Usage: bash bench/compare-peers.sh            (about 10 minutes once the peers are installed)
+# Usage: bash bench/compare-peers.sh            (about 12 minutes once the peers are installed)
 # Environment: PEERS (the peers' folder), PEER_VENV (their virtualenv; installed by the peers'
 # setup.sh if missing), N (cube side, 27), REPEATS (5), OUT (figures, reports/performance/data),
-# SIMULATE (1: also time the default harness simulate; 0 to skip).
+# SIMULATE (1: also time the default harness simulate; 0 to skip), SCALING_REPEATS (10: repeats of the
+# interleaved 1 -> 2 thread dam break, the target's estimator; its spread between repeats, 1.55-1.86x
+# on one binary within minutes, is wider than the margin it is read against).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 PEERS="${PEERS:-$ROOT/../shared/bench/peers}"
@@ -17,6 +19,7 @@ N="${N:-27}"
 REPEATS="${REPEATS:-5}"
 OUT="${OUT:-$ROOT/reports/performance/data}"
 SIMULATE="${SIMULATE:-1}"
+SCALING_REPEATS="${SCALING_REPEATS:-10}"
 SCRATCH="$(mktemp -d)"
 trap 'rm -rf "$SCRATCH"' EXIT
 
@@ -67,7 +70,7 @@ for rep in $(seq 1 "$REPEATS"); do
 done
 
 echo "== cellsph 1 -> 2 threads, interleaved: one scene stepped in alternating 1- and 2-thread blocks"
-for rep in $(seq 1 "$REPEATS"); do
+for rep in $(seq 1 "$SCALING_REPEATS"); do
   "$H" bench dam-break --n "$N" --steps 600 --blocks 10 --threads 2 --scaling --summary json \
     > "$OUT/interleaved_dam_n${N}_t2_r${rep}.json"
 done
