@@ -373,6 +373,7 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
             rho0: vec![d.rho_nominal_kg_m3; nf],
             vol0: vec![d.fluid_particle_mass_kg / d.rho_nominal_kg_m3; nf],
             grad_corr: Vec::new(),
+            xm: Vec::new(),
             cell: per_cell(nf1).collect(),
         },
         cells: (0..n_cells)

@@ -338,12 +338,18 @@ fn one_pass_density_and_pressure_equal_the_two_passes_exactly() {
     let mut two = s.state.fluid.clone();
     two.rho = rho;
     cellsph::model::sph::pressure_into(&mut two, s.eos);
+    // with one h for all (the packed position-mass pass) and with h per pair
+    let uniform = cellsph::model::sph::uniform_inv_h(&s.state.fluid.h);
+    assert!(uniform.is_some());
+    let mut packed = s.state.fluid.clone();
+    cellsph::model::sph::density_and_pressure(&mut packed, &s.nb, s.kernel, uniform, s.eos);
     cellsph::model::sph::density_and_pressure(&mut s.state.fluid, &s.nb, s.kernel, None, s.eos);
-    let one = &s.state.fluid;
-    assert!(one.p.iter().any(|p| *p != 0.0));
-    assert_eq!(one.rho, two.rho);
-    assert_eq!(one.p, two.p);
-    assert_eq!(one.p_rho2, two.p_rho2);
+    for one in [&s.state.fluid, &packed] {
+        assert!(one.p.iter().any(|p| *p != 0.0));
+        assert_eq!(one.rho, two.rho);
+        assert_eq!(one.p, two.p);
+        assert_eq!(one.p_rho2, two.p_rho2);
+    }
 }
 
 /// The jittered cell at rest with its densities and the renormalisation matrices.

@@ -106,20 +106,50 @@ fn density_pressure_pass(
         rho0,
         p,
         p_rho2,
+        xm,
         ..
     } = f;
     let (x, m, h, rho0) = (&*x, &*m, &*h, &*rho0);
     p_rho2.resize(rho.len(), 0.0);
-    rho.par_iter_mut()
-        .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()))
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, (out, (p, pr2)))| {
-            let s = density_of(i, x, m, h, nb, kernel, uniform);
-            *out = s;
-            *p = eos.pressure(s, rho0[i]);
-            *pr2 = *p / (s * s);
-        });
+    let out = rho
+        .par_iter_mut()
+        .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()));
+    let store = |i: usize, s: f64, (out, (p, pr2)): (&mut f64, (&mut f64, &mut f64))| {
+        *out = s;
+        *p = eos.pressure(s, rho0[i]);
+        *pr2 = *p / (s * s);
+    };
+    let Some(inv_h) = uniform else {
+        out.enumerate()
+            .with_min_len(64)
+            .for_each(|(i, o)| store(i, density_of(i, x, m, h, nb, kernel, uniform), o));
+        return;
+    };
+    // one h: each neighbour needs only its position and mass, read from one packed record
+    x.par_iter()
+        .zip(m.par_iter())
+        .with_min_len(1024)
+        .map(|(x, m)| PositionMass { x: *x, m: *m })
+        .collect_into_vec(xm);
+    let xm = &*xm;
+    out.enumerate().with_min_len(64).for_each(|(i, o)| {
+        // the sum of density_of, term by term and in the same order
+        let xi = xm[i].x;
+        let mut s = xm[i].m * kernel.w(0.0, h[i]);
+        for &j in nb.ff.of(i) {
+            let q = &xm[j as usize];
+            s += q.m * kernel.w_inv((xi - q.x).length(), inv_h);
+        }
+        store(i, s, o)
+    });
+}
+
+/// A fluid particle's position [m] and mass [kg] in one 32-byte record.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+pub struct PositionMass {
+    pub x: DVec3,
+    pub m: f64,
 }
 
 /// The renormalisation matrices of the kernel gradient (Bonet & Lok 1999; physics.md 0.8):

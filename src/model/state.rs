@@ -42,6 +42,9 @@ pub struct FluidState {
     /// empty with the standard gradient) [-].
     pub grad_corr: Vec<glam::DMat3>,
     pub cell: Vec<u32>,
+    /// Scratch: position and mass packed per particle, refreshed by the density pass (one cache
+    /// line read per neighbour where two arrays would take two).
+    pub xm: Vec<crate::model::sph::PositionMass>,
 }
 
 /// Index ranges of one cell's particles.

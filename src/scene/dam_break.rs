@@ -138,6 +138,7 @@ impl DamBreak {
                 rho0: vec![RHO0; nf],
                 vol0: vec![m / RHO0; nf],
                 grad_corr: Vec::new(),
+                xm: Vec::new(),
                 cell: vec![0; nf],
             },
             cells: vec![CellRange {
