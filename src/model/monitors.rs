@@ -266,7 +266,7 @@ pub fn outside_particles(
                     s,
                     nb,
                     c,
-                    longest_edge(xw, tris),
+                    crate::model::measure::longest_edge(xw, tris),
                 );
                 joined = true;
             }
@@ -288,17 +288,6 @@ pub fn outside_particles(
         }
     }
     found
-}
-
-/// The longest edge of the triangles [m].
-fn longest_edge(x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
-    triangles
-        .iter()
-        .flat_map(|t| {
-            let [a, b, c] = t.map(|i| x[i as usize]);
-            [(a - b).length(), (b - c).length(), (c - a).length()]
-        })
-        .fold(0.0, f64::max)
 }
 
 /// Groups of fluid particles that provably have the same winding number, so that one

@@ -42,30 +42,32 @@ fn density_pass(
     rho: &mut [f64],
 ) {
     let (x, m, h) = (&f.x, &f.m, &f.h);
+    let at = |j: usize| (x[j], m[j]);
     rho.par_iter_mut()
         .enumerate()
         .with_min_len(64)
-        .for_each(|(i, out)| *out = density_of(i, x, m, h, nb, kernel, uniform));
+        .for_each(|(i, out)| *out = density_of(i, at, h, nb, kernel, uniform));
 }
 
-/// rho_i = sum_j m_j W(r_ij, h_ij) over i's neighbours and i itself, in list order.
+/// rho_i = sum_j m_j W(r_ij, h_ij) over i's neighbours and i itself, in list order; `at(j)` is
+/// particle j's position and mass (from two arrays, or from one packed record).
 #[inline(always)]
 fn density_of(
     i: usize,
-    x: &[DVec3],
-    m: &[f64],
+    at: impl Fn(usize) -> (DVec3, f64),
     h: &[f64],
     nb: &Neighbourhood,
     kernel: Kernel,
     uniform: Option<f64>,
 ) -> f64 {
-    let (xi, hi) = (x[i], h[i]);
-    let mut s = m[i] * kernel.w(0.0, hi);
+    let ((xi, mi), hi) = (at(i), h[i]);
+    let mut s = mi * kernel.w(0.0, hi);
     for &j in nb.ff.of(i) {
         let j = j as usize;
         let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
+        let (xj, mj) = at(j);
         // zero beyond the support: no branch needed
-        s += m[j] * kernel.w_inv((xi - x[j]).length(), inv_h);
+        s += mj * kernel.w_inv((xi - xj).length(), inv_h);
     }
     s
 }
@@ -111,37 +113,26 @@ fn density_pressure_pass(
     } = f;
     let (x, m, h, rho0) = (&*x, &*m, &*h, &*rho0);
     p_rho2.resize(rho.len(), 0.0);
-    let out = rho
-        .par_iter_mut()
-        .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()));
-    let store = |i: usize, s: f64, (out, (p, pr2)): (&mut f64, (&mut f64, &mut f64))| {
-        *out = s;
-        *p = eos.pressure(s, rho0[i]);
-        *pr2 = *p / (s * s);
-    };
-    let Some(inv_h) = uniform else {
-        out.enumerate()
-            .with_min_len(64)
-            .for_each(|(i, o)| store(i, density_of(i, x, m, h, nb, kernel, uniform), o));
-        return;
-    };
-    // one h: each neighbour needs only its position and mass, read from one packed record
+    // each neighbour's position and mass read from one packed record
     x.par_iter()
         .zip(m.par_iter())
         .with_min_len(1024)
         .map(|(x, m)| PositionMass { x: *x, m: *m })
         .collect_into_vec(xm);
-    let xm = &*xm;
-    out.enumerate().with_min_len(64).for_each(|(i, o)| {
-        // the sum of density_of, term by term and in the same order
-        let xi = xm[i].x;
-        let mut s = xm[i].m * kernel.w(0.0, h[i]);
-        for &j in nb.ff.of(i) {
-            let q = &xm[j as usize];
-            s += q.m * kernel.w_inv((xi - q.x).length(), inv_h);
-        }
-        store(i, s, o)
-    });
+    let at = |j: usize| {
+        let q = &xm[j];
+        (q.x, q.m)
+    };
+    rho.par_iter_mut()
+        .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()))
+        .enumerate()
+        .with_min_len(64)
+        .for_each(|(i, (out, (p, pr2)))| {
+            let s = density_of(i, at, h, nb, kernel, uniform);
+            *out = s;
+            *p = eos.pressure(s, rho0[i]);
+            *pr2 = *p / (s * s);
+        });
 }
 
 /// A fluid particle's position [m] and mass [kg] in one 32-byte record.

@@ -42,8 +42,8 @@ pub struct FluidState {
     /// empty with the standard gradient) [-].
     pub grad_corr: Vec<glam::DMat3>,
     pub cell: Vec<u32>,
-    /// Scratch: position and mass packed per particle, refreshed by the density pass (one cache
-    /// line read per neighbour where two arrays would take two).
+    /// Scratch: position and mass packed per particle, refreshed by the density-and-pressure
+    /// pass (one cache line read per neighbour where two arrays would take two).
     pub xm: Vec<crate::model::sph::PositionMass>,
 }
 

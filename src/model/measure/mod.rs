@@ -34,6 +34,17 @@ pub fn triangle_area(x: &[DVec3], t: &[u32; 3]) -> f64 {
     0.5 * (b - a).cross(c - a).length()
 }
 
+/// The longest edge of the triangles [m].
+pub fn longest_edge(x: &[DVec3], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .flat_map(|t| {
+            let [a, b, c] = t.map(|i| x[i as usize]);
+            [(a - b).length(), (b - c).length(), (c - a).length()]
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Mean of the vertices that the triangles use.
 pub fn vertex_centroid(x: &[DVec3], triangles: &[[u32; 3]]) -> DVec3 {
     let (lo, hi) = index_span(triangles);

@@ -99,13 +99,7 @@ pub fn self_intersections(x: &[DVec3], tris: &[[u32; 3]], bonds: &[[u32; 2]]) ->
     let centroid = |t: &[u32; 3]| t.iter().map(|&i| x[i as usize]).sum::<DVec3>() / 3.0;
     let cents: Vec<DVec3> = tris.iter().map(centroid).collect();
     // a bond and a triangle that cross have their midpoint and centroid within both sizes
-    let size = tris
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| x[i as usize]);
-            (a - b).length().max((b - c).length()).max((c - a).length())
-        })
-        .fold(0.0, f64::max);
+    let size = super::longest_edge(x, tris);
     let longest = bonds
         .iter()
         .map(|[a, b]| (x[*a as usize] - x[*b as usize]).length())
