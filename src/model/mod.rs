@@ -17,6 +17,7 @@ pub mod measure;
 pub mod monitors;
 pub mod morton;
 pub mod neighbours;
+pub mod parallel;
 pub mod params;
 pub mod profile;
 pub mod rng;

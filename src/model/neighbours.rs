@@ -159,6 +159,8 @@ impl PairList {
         let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
             .par_chunks(CHUNK)
             .enumerate()
+            // one job per chunk: see model::parallel
+            .with_max_len(1)
             .map(|(c, qs)| {
                 let (mut lens, mut idx) = (Vec::with_capacity(qs.len()), Vec::new());
                 let mut buf = Vec::new();

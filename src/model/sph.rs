@@ -7,6 +7,7 @@
 //! Summation density (not continuity) because particle masses change with mass transfer.
 
 use crate::model::kernel::Kernel;
+use crate::model::parallel::LEAF;
 use crate::model::params::KernelKind;
 use crate::model::state::FluidState;
 use crate::model::verlet::Neighbourhood;
@@ -46,6 +47,7 @@ fn density_pass(
     rho.par_iter_mut()
         .enumerate()
         .with_min_len(64)
+        .with_max_len(LEAF)
         .for_each(|(i, out)| *out = density_of(i, at, h, nb, kernel, uniform));
 }
 
@@ -127,6 +129,7 @@ fn density_pressure_pass(
         .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()))
         .enumerate()
         .with_min_len(64)
+        .with_max_len(LEAF)
         .for_each(|(i, (out, (p, pr2)))| {
             let s = density_of(i, at, h, nb, kernel, uniform);
             *out = s;
@@ -170,6 +173,7 @@ pub fn gradient_correction(
         .par_iter_mut()
         .enumerate()
         .with_min_len(64)
+        .with_max_len(LEAF)
         .for_each(|(i, out)| {
             let (xi, hi) = (x[i], h[i]);
             let mut mat = DMat3::ZERO;

@@ -127,5 +127,6 @@ pub(crate) fn gather(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
     out.par_iter_mut()
         .enumerate()
         .with_min_len(64)
+        .with_max_len(crate::model::parallel::LEAF)
         .for_each(|(i, o)| *o += f(i));
 }
