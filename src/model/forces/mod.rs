@@ -39,14 +39,17 @@ pub struct Ctx<'a> {
     pub wall_forces: bool,
 }
 
-/// Caller-owned force accumulators [N], and a scratch buffer terms may use for per-pair or
-/// per-element values (so no term allocates in the step).
+/// Caller-owned force accumulators [N], and scratch buffers terms may use for per-pair or
+/// per-element values (so no term allocates in the step). A term takes a buffer, fills it and puts
+/// it back; none keeps a value in one from one call to the next.
 #[derive(Clone, Debug, Default)]
 pub struct Forces {
     pub wall: Vec<DVec3>,
     pub fluid: Vec<DVec3>,
     pub scratch: Vec<DVec3>,
     pub scratch_scalar: Vec<f64>,
+    /// The pressure-viscosity pass's packed neighbour data (sph_fluid.rs).
+    pub neighbour_records: Vec<sph_fluid::NeighbourRecord>,
 }
 
 impl Forces {
@@ -56,6 +59,7 @@ impl Forces {
             fluid: vec![DVec3::ZERO; n_fluid],
             scratch: Vec::new(),
             scratch_scalar: Vec::new(),
+            neighbour_records: Vec::new(),
         }
     }
     /// Zeroes the fluid forces, and the wall forces unless `walls` is false (fixed walls: their

@@ -8,6 +8,11 @@
 //! instead of twice, so a scene with both terms on uses this one. The two single-term files stay
 //! the reference: a test holds this pass equal to their sum. Units as there: N.
 //!
+//! The pass first copies what it reads of each neighbour into one 64-byte record
+//! ([`NeighbourRecord`]) and m_j/rho_j into a scratch array, so a neighbour costs one cache line
+//! and one division less; each term is the same floating-point expression, so the bits are
+//! those of reading the state's arrays.
+//!
 //! With `kernel-gradient = renormalised` the pressure part uses (L_i + L_j)/2 grad_i W_ij
 //! (sph::gradient_correction); the viscosity keeps the plain kernel (its Morris form is a
 //! Laplacian estimate, not a gradient).
@@ -28,18 +33,46 @@ impl SphPressureViscosity {
     /// The pass with the kernel known at compile time (so its `match` folds away).
     #[inline(always)]
     fn pass<const CORR: bool>(&self, ctx: &Ctx, out: &mut Forces, k: Kernel) {
+        use rayon::prelude::*;
         let f = &ctx.state.fluid;
-        let (x, v, m, rho, pr, h) = (&f.x, &f.v_pred, &f.m, &f.rho, &f.p_rho2, &f.h);
+        let (m, rho, h) = (&f.m, &f.rho, &f.h);
         let corr = &f.grad_corr;
         let ff = &ctx.nb.ff;
         let (two_mu, eta2) = (2.0 * self.mu, self.eta2);
         let uniform = ctx.uniform_inv_h;
+        // each neighbour's position, mass, velocity and P/rho^2 in one cache line, and m/rho
+        // apart: one division a particle instead of one a pair, the same quotient
+        let mut rec = std::mem::take(&mut out.neighbour_records);
+        let mut m_rho = std::mem::take(&mut out.scratch_scalar);
+        let (x, v, pr) = (&f.x, &f.v_pred, &f.p_rho2);
+        rec.resize(x.len(), NeighbourRecord::default());
+        m_rho.resize(x.len(), 0.0);
+        rec.par_iter_mut()
+            .zip(m_rho.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, (r, mr))| {
+                *r = NeighbourRecord {
+                    x: x[i],
+                    m: m[i],
+                    v: v[i],
+                    p_rho2: pr[i],
+                };
+                *mr = m[i] / rho[i];
+            });
         gather(&mut out.fluid, |i| {
-            let (xi, vi, pri, hi) = (x[i], v[i], pr[i], h[i]);
+            let NeighbourRecord {
+                x: xi,
+                v: vi,
+                p_rho2: pri,
+                ..
+            } = rec[i];
+            let hi = h[i];
             let (mut acc_p, mut acc_v) = (DVec3::ZERO, DVec3::ZERO);
             for &j in ff.of(i) {
                 let j = j as usize;
-                let d = xi - x[j];
+                let q = &rec[j];
+                let d = xi - q.x;
                 let r2 = d.length_squared();
                 let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
                 // zero beyond the support; (1/r) dW/dr is finite at r = 0
@@ -49,13 +82,26 @@ impl SphPressureViscosity {
                 } else {
                     d
                 };
-                acc_p -= (m[j] * (pri + pr[j]) * g) * dp;
+                acc_p -= (q.m * (pri + q.p_rho2) * g) * dp;
                 let xdw = r2 * g;
-                acc_v += (m[j] / rho[j] * xdw / (r2 + eta2 / (inv_h * inv_h))) * (vi - v[j]);
+                acc_v += (m_rho[j] * xdw / (r2 + eta2 / (inv_h * inv_h))) * (vi - q.v);
             }
             m[i] * (acc_p + (two_mu / rho[i]) * acc_v)
         });
+        out.neighbour_records = rec;
+        out.scratch_scalar = m_rho;
     }
+}
+
+/// A fluid particle's position [m], mass [kg], predicted velocity [m/s] and P/rho^2
+/// [Pa m^6/kg^2] in one 64-byte cache line: what the pass reads of each neighbour but m/rho.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub struct NeighbourRecord {
+    pub x: DVec3,
+    pub m: f64,
+    pub v: DVec3,
+    pub p_rho2: f64,
 }
 
 impl ForceTerm for SphPressureViscosity {
