@@ -149,6 +149,20 @@ impl PairList {
         radius: f64,
         keep: impl Fn(usize, usize) -> bool + Sync,
     ) -> PairList {
+        let mut list = PairList::default();
+        list.rebuild(queries, points, radius, keep);
+        list
+    }
+
+    /// [`Self::build`] into this list's storage, which keeps its capacity: a rebuild then
+    /// neither allocates its lists nor faults their pages in again.
+    pub fn rebuild(
+        &mut self,
+        queries: &[DVec3],
+        points: &[DVec3],
+        radius: f64,
+        keep: impl Fn(usize, usize) -> bool + Sync,
+    ) {
         const CHUNK: usize = 512;
         // cells of half the radius: the 5^3 cells around a query hold 15.6 r^3 of space to test
         // against its 4.2 r^3 sphere, where cells of side r (3^3 of them) hold 27 r^3; the list
@@ -156,13 +170,17 @@ impl PairList {
         let grid = CellGrid::build(points, 0.5 * radius.max(1e-12));
         // each chunk of queries fills its own (row lengths, indices); the chunks are then
         // concatenated in order, so the lists do not depend on the thread count
+        // a chunk's indices sized from the last build's entries per query, so they rarely regrow
+        let rows = self.offsets.len().saturating_sub(1).max(1);
+        let per_query = self.idx.len().div_ceil(rows) + 4;
         let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
             .par_chunks(CHUNK)
             .enumerate()
             // one job per chunk: see model::parallel
             .with_max_len(1)
             .map(|(c, qs)| {
-                let (mut lens, mut idx) = (Vec::with_capacity(qs.len()), Vec::new());
+                let mut lens = Vec::with_capacity(qs.len());
+                let mut idx = Vec::with_capacity(qs.len() * per_query);
                 let mut buf = Vec::new();
                 for (k, q) in qs.iter().enumerate() {
                     let i = c * CHUNK + k;
@@ -175,8 +193,11 @@ impl PairList {
             })
             .collect();
         let total = chunks.iter().map(|c| c.1.len()).sum();
-        let mut offsets = Vec::with_capacity(queries.len() + 1);
-        let mut idx = Vec::with_capacity(total);
+        let PairList { offsets, idx } = self;
+        offsets.clear();
+        idx.clear();
+        offsets.reserve(queries.len() + 1);
+        idx.reserve(total);
         offsets.push(0u32);
         for (lens, part) in chunks {
             let base = idx.len() as u32;
@@ -187,7 +208,6 @@ impl PairList {
             }
             idx.extend_from_slice(&part);
         }
-        PairList { offsets, idx }
     }
 
     /// Lists built block by block: queries of `blocks[b].0` are searched against the points of
@@ -201,26 +221,51 @@ impl PairList {
         radius: f64,
         keep: impl Fn(usize, usize) -> bool + Sync,
     ) -> PairList {
-        let mut out = PairList {
-            offsets: vec![0],
-            idx: Vec::new(),
-        };
+        let mut list = PairList::default();
+        list.rebuild_blocks(queries, points, blocks, radius, keep);
+        list
+    }
+
+    /// [`Self::build_blocks`] into this list's storage (see [`Self::rebuild`]). One block of all
+    /// the queries against points from index 0 (a one-cell scene, the dam break) is built in place.
+    pub fn rebuild_blocks(
+        &mut self,
+        queries: &[DVec3],
+        points: &[DVec3],
+        blocks: &[(Range<usize>, Range<usize>)],
+        radius: f64,
+        keep: impl Fn(usize, usize) -> bool + Sync,
+    ) {
+        if let [(q, p)] = blocks
+            && *q == (0..queries.len())
+            && p.start == 0
+        {
+            self.rebuild(queries, &points[p.clone()], radius, keep);
+            return;
+        }
+        self.offsets.clear();
+        self.idx.clear();
+        self.offsets.push(0);
+        let mut part = PairList::default();
         for (q, p) in blocks {
-            assert_eq!(q.start, out.offsets.len() - 1, "query blocks tile in order");
-            let part = PairList::build(&queries[q.clone()], &points[p.clone()], radius, |i, j| {
+            assert_eq!(
+                q.start,
+                self.offsets.len() - 1,
+                "query blocks tile in order"
+            );
+            part.rebuild(&queries[q.clone()], &points[p.clone()], radius, |i, j| {
                 keep(q.start + i, p.start + j)
             });
-            let base = out.idx.len() as u32;
-            out.offsets
+            let base = self.idx.len() as u32;
+            self.offsets
                 .extend(part.offsets[1..].iter().map(|o| base + o));
-            out.idx.extend(part.idx.iter().map(|j| j + p.start as u32));
+            self.idx.extend(part.idx.iter().map(|j| j + p.start as u32));
         }
         assert_eq!(
-            out.offsets.len(),
+            self.offsets.len(),
             queries.len() + 1,
             "query blocks cover all"
         );
-        out
     }
 
     /// For each entry, the row (query) that holds it.
@@ -310,6 +355,38 @@ mod tests {
                 list.of(i),
                 "symmetric lists transpose to themselves"
             );
+        }
+    }
+
+    #[test]
+    fn a_rebuild_into_used_storage_and_by_blocks_finds_the_brute_force_pairs() {
+        let mut rng = SplitMix64::new(11);
+        let pts: Vec<DVec3> = (0..500)
+            .map(|_| DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 1e-4)
+            .collect();
+        let brute = |radius: f64, within: &dyn Fn(usize, usize) -> bool| -> Vec<Vec<u32>> {
+            (0..pts.len())
+                .map(|i| {
+                    (0..pts.len())
+                        .filter(|&j| j != i && within(i, j) && (pts[i] - pts[j]).length() < radius)
+                        .map(|j| j as u32)
+                        .collect()
+                })
+                .collect()
+        };
+        let rows = |l: &PairList| (0..pts.len()).map(|i| l.of(i).to_vec()).collect::<Vec<_>>();
+        // the storage of a longer list, then of a shorter one: what was there must not leak
+        let mut list = PairList::build(&pts, &pts, 3e-5, |i, j| i != j);
+        for radius in [1.5e-5, 2.5e-5] {
+            list.rebuild(&pts, &pts, radius, |i, j| i != j);
+            assert_eq!(rows(&list), brute(radius, &|_, _| true));
+            // one block of everything takes the in-place path
+            list.rebuild_blocks(&pts, &pts, &[(0..500, 0..500)], radius, |i, j| i != j);
+            assert_eq!(rows(&list), brute(radius, &|_, _| true));
+            // two blocks (two cells) never pair across
+            let blocks = [(0..200, 0..200), (200..500, 200..500)];
+            list.rebuild_blocks(&pts, &pts, &blocks, radius, |i, j| i != j);
+            assert_eq!(rows(&list), brute(radius, &|i, j| (i < 200) == (j < 200)));
         }
     }
 }

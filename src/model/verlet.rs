@@ -124,7 +124,7 @@ impl Neighbourhood {
         self.ff_range = support * h_max;
         if self.want_ff {
             let (x, h, skin) = (&s.fluid.x, &s.fluid.h, self.skin);
-            self.ff = PairList::build_blocks(
+            self.ff.rebuild_blocks(
                 &s.fluid.x,
                 &s.fluid.x,
                 &blocks(fluid, fluid),
@@ -163,7 +163,7 @@ impl Neighbourhood {
             empty(n_w)
         };
         if self.want_wf {
-            self.fw = PairList::build_blocks(
+            self.fw.rebuild_blocks(
                 &s.fluid.x,
                 &s.wall.x,
                 &blocks(fluid, wall),
@@ -190,9 +190,10 @@ impl Neighbourhood {
                 idx: vec![],
             };
         }
-        self.x_fluid_ref = s.fluid.x.clone();
-        self.x_wall_ref = s.wall.x.clone();
-        self.h_ref = s.fluid.h.clone();
+        // into the old storage: no allocation, no page faults
+        self.x_fluid_ref.clone_from(&s.fluid.x);
+        self.x_wall_ref.clone_from(&s.wall.x);
+        self.h_ref.clone_from(&s.fluid.h);
         self.rebuilds += 1;
     }
 }
