@@ -4,6 +4,7 @@
 pub mod analysis;
 pub mod bench;
 pub mod cli;
+pub mod huge_pages;
 pub mod manifest;
 pub mod model;
 pub mod record;

@@ -168,11 +168,11 @@ impl PairList {
         // against its 4.2 r^3 sphere, where cells of side r (3^3 of them) hold 27 r^3; the list
         // build of the n = 27 dam break took 9.2 ms instead of 16.1 on one thread
         let grid = CellGrid::build(points, 0.5 * radius.max(1e-12));
-        // each chunk of queries fills its own (row lengths, indices); the chunks are then
-        // concatenated in order, so the lists do not depend on the thread count
-        // a chunk's indices sized from the last build's entries per query, so they rarely regrow
+        // a chunk's indices are sized from the last build's entries per query, so rarely regrow
         let rows = self.offsets.len().saturating_sub(1).max(1);
         let per_query = self.idx.len().div_ceil(rows) + 4;
+        // each chunk of queries fills its own (row lengths, indices); the chunks are then
+        // concatenated in order, so the lists do not depend on the thread count
         let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
             .par_chunks(CHUNK)
             .enumerate()
