@@ -5,7 +5,7 @@
 # side) and the default
 # `harness simulate`, and writes reports/performance/README.md from the figures.
 #
-# Usage: bash bench/compare-peers.sh            (about 12 minutes once the peers are installed)
+# Usage: bash bench/compare-peers.sh            (9-12 minutes once the peers are installed)
 # Environment: PEERS (the peers' folder), PEER_VENV (their virtualenv; installed by the peers'
 # setup.sh if missing), N (cube side, 27), REPEATS (5), OUT (figures, reports/performance/data),
 # SIMULATE (1: also time the default harness simulate; 0 to skip), SCALING_REPEATS (10: repeats of the
