@@ -36,36 +36,30 @@ fn advise(p: *mut u8, size: usize) {
 #[cfg(not(target_os = "linux"))]
 fn advise(_p: *mut u8, _size: usize) {}
 
+/// A block from `get` for `layout`, or for its huge-page layout (then advised).
+fn place(layout: Layout, get: impl Fn(Layout) -> *mut u8) -> *mut u8 {
+    match huge_layout(layout) {
+        Some(big) => {
+            let p = get(big);
+            if !p.is_null() {
+                advise(p, big.size());
+            }
+            p
+        }
+        None => get(layout),
+    }
+}
+
 // SAFETY: every block is allocated and freed by System with one layout, the same for both.
 unsafe impl GlobalAlloc for HugePages {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        match huge_layout(layout) {
-            Some(big) => {
-                // SAFETY: big has a non-zero size
-                let p = unsafe { System.alloc(big) };
-                if !p.is_null() {
-                    advise(p, big.size());
-                }
-                p
-            }
-            // SAFETY: forwarded as given
-            None => unsafe { System.alloc(layout) },
-        }
+        // SAFETY: place hands System a layout of non-zero size (the caller's, or a larger one)
+        place(layout, |l| unsafe { System.alloc(l) })
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        match huge_layout(layout) {
-            Some(big) => {
-                // SAFETY: big has a non-zero size
-                let p = unsafe { System.alloc_zeroed(big) };
-                if !p.is_null() {
-                    advise(p, big.size());
-                }
-                p
-            }
-            // SAFETY: forwarded as given
-            None => unsafe { System.alloc_zeroed(layout) },
-        }
+        // SAFETY: as in alloc
+        place(layout, |l| unsafe { System.alloc_zeroed(l) })
     }
 
     unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {

@@ -14,11 +14,11 @@ use cellsph::runner::plan::{self, RunOptions, RunState};
 use cellsph::runner::{self, single};
 use clap::Parser;
 use std::io::Write;
+use std::process::ExitCode;
 
 // large particle arrays and neighbour lists on transparent huge pages (see huge_pages.rs)
 #[global_allocator]
 static ALLOC: cellsph::huge_pages::HugePages = cellsph::huge_pages::HugePages;
-use std::process::ExitCode;
 
 fn bad_input(errs: &[String]) -> ExitCode {
     for e in errs {
