@@ -135,14 +135,15 @@ impl Neighbourhood {
                 },
             );
         }
-        let n_w = s.n_wall();
         let empty = |n: usize| PairList {
             offsets: vec![0; n + 1],
             idx: vec![],
         };
-        self.ww = if self.ww_range > 0.0 {
+        // every list is rebuilt into its old storage (PairList::rebuild): no allocation, no
+        // page faults; a list a scene does not search is empty, one row per particle
+        if self.ww_range > 0.0 {
             let excl = &self.ww_exclude;
-            PairList::build_blocks(
+            self.ww.rebuild_blocks(
                 &s.wall.x,
                 &s.wall.x,
                 &blocks(wall, wall),
@@ -151,17 +152,18 @@ impl Neighbourhood {
                     k != j
                         && (excl.idx.is_empty() || excl.of(k).binary_search(&(j as u32)).is_err())
                 },
-            )
+            );
         } else {
-            empty(n_w)
-        };
-        self.wx = if self.wx_range > 0.0 {
-            PairList::build(&s.wall.x, &s.wall.x, self.wx_range + self.skin, |k, j| {
-                wc[k] != wc[j]
-            })
+            self.ww = empty(s.n_wall());
+        }
+        if self.wx_range > 0.0 {
+            self.wx
+                .rebuild(&s.wall.x, &s.wall.x, self.wx_range + self.skin, |k, j| {
+                    wc[k] != wc[j]
+                });
         } else {
-            empty(n_w)
-        };
+            self.wx = empty(s.n_wall());
+        }
         if self.want_wf {
             self.fw.rebuild_blocks(
                 &s.fluid.x,
@@ -173,24 +175,14 @@ impl Neighbourhood {
             (self.wf, self.wf_entry) = self.fw.transpose_with_entries(s.n_wall());
             self.fw_owner = self.fw.owners();
         } else {
-            self.fw = PairList {
-                offsets: vec![0; s.n_fluid() + 1],
-                idx: vec![],
-            };
-            self.wf = PairList {
-                offsets: vec![0; s.n_wall() + 1],
-                idx: vec![],
-            };
+            self.fw = empty(s.n_fluid());
+            self.wf = empty(s.n_wall());
             self.wf_entry.clear();
             self.fw_owner.clear();
         }
         if !self.want_ff {
-            self.ff = PairList {
-                offsets: vec![0; s.n_fluid() + 1],
-                idx: vec![],
-            };
+            self.ff = empty(s.n_fluid());
         }
-        // into the old storage: no allocation, no page faults
         self.x_fluid_ref.clone_from(&s.fluid.x);
         self.x_wall_ref.clone_from(&s.wall.x);
         self.h_ref.clone_from(&s.fluid.h);
