@@ -53,7 +53,7 @@ fn powi_half(s2: f64, n: i32) -> f64 {
     }
 }
 
-use super::{Ctx, Forces, gather};
+use super::{Ctx, Forces, gather, scratch_prefix};
 use glam::DVec3;
 
 /// Adds f(r) x_ab for every wall-fluid pair of one cell with r_lo <= r < r_hi, on both sides.
@@ -99,8 +99,8 @@ pub(crate) fn add_wall_fluid_pairs(ctx: &Ctx, out: &mut Forces, f: impl Fn(f64) 
             });
         return;
     }
-    let mut pair = std::mem::take(&mut out.scratch);
-    pair.resize(fw.total(), DVec3::ZERO);
+    let mut pair_buf = std::mem::take(&mut out.scratch);
+    let pair = scratch_prefix(&mut pair_buf, fw.total(), DVec3::ZERO);
     let owner = &nb.fw_owner;
     pair.par_iter_mut()
         .zip(fw.idx.par_iter().zip(owner.par_iter()))
@@ -118,7 +118,7 @@ pub(crate) fn add_wall_fluid_pairs(ctx: &Ctx, out: &mut Forces, f: impl Fn(f64) 
         let (a, b) = (wf.offsets[k] as usize, wf.offsets[k + 1] as usize);
         -entry[a..b].iter().map(|&e| pair[e as usize]).sum::<DVec3>()
     });
-    out.scratch = pair;
+    out.scratch = pair_buf;
 }
 
 /// Sum over wall-fluid pairs of `e(r)` for r < r_hi.

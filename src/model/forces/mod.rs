@@ -125,6 +125,18 @@ pub trait ForceTerm: Send + Sync {
     }
 }
 
+/// The first `n` items of a scratch buffer, grown with `fill` if it is shorter (the items are
+/// stale: the caller overwrites the ones it reads). Terms of different sizes share a buffer, so it
+/// keeps its longest length: resizing it to each term's length refilled the growth every step, a
+/// serial memset of up to 0.6 MB for the paper cell during which the other rayon worker fell
+/// asleep (2 % of the 2-thread step in the fill, more in waking the worker).
+pub(crate) fn scratch_prefix<T: Clone>(buf: &mut Vec<T>, n: usize, fill: T) -> &mut [T] {
+    if buf.len() < n {
+        buf.resize(n, fill);
+    }
+    &mut buf[..n]
+}
+
 /// Adds per-particle gathered contributions in parallel: `out[i] += f(i)`.
 pub(crate) fn gather(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
     use rayon::prelude::*;

@@ -17,7 +17,7 @@
 //! (sph::gradient_correction); the viscosity keeps the plain kernel (its Morris form is a
 //! Laplacian estimate, not a gradient).
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, Field, ForceTerm, Forces, Needs, gather, scratch_prefix};
 use crate::model::kernel::Kernel;
 use crate::model::params::KernelKind;
 use glam::DVec3;
@@ -43,10 +43,10 @@ impl SphPressureViscosity {
         // each neighbour's position, mass, velocity and P/rho^2 in one cache line, and m/rho
         // apart: one division a particle instead of one a pair, the same quotient
         let mut rec = std::mem::take(&mut out.neighbour_records);
-        let mut m_rho = std::mem::take(&mut out.scratch_scalar);
+        let mut m_rho_buf = std::mem::take(&mut out.scratch_scalar);
         let (x, v, pr) = (&f.x, &f.v_pred, &f.p_rho2);
         rec.resize(x.len(), NeighbourRecord::default());
-        m_rho.resize(x.len(), 0.0);
+        let m_rho = scratch_prefix(&mut m_rho_buf, x.len(), 0.0);
         rec.par_iter_mut()
             .zip(m_rho.par_iter_mut())
             .enumerate()
@@ -89,7 +89,7 @@ impl SphPressureViscosity {
             m[i] * (acc_p + (two_mu / rho[i]) * acc_v)
         });
         out.neighbour_records = rec;
-        out.scratch_scalar = m_rho;
+        out.scratch_scalar = m_rho_buf;
     }
 }
 

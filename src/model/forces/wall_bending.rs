@@ -8,7 +8,7 @@
 //! phi = atan2((B x A) . G / |G|, A . B). phi_0 = the initial angle (near +-pi on the sphere, so the
 //! difference is always wrapped into (-pi, pi]). k_b [N m/rad]; zero force on the initial mesh.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, Field, ForceTerm, Forces, Needs, gather, scratch_prefix};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
@@ -83,10 +83,10 @@ impl ForceTerm for WallBending {
         let t = ctx.topo;
         // per-dihedral forces on its four vertices into the scratch buffer (in parallel), then
         // each particle gathers its slots in a fixed order
-        let mut slots = std::mem::take(&mut out.scratch);
-        let mut yx = std::mem::take(&mut out.scratch_scalar);
-        slots.resize(4 * t.dihedrals.len(), DVec3::ZERO);
-        yx.resize(2 * t.dihedrals.len(), 0.0);
+        let mut slots_buf = std::mem::take(&mut out.scratch);
+        let mut yx_buf = std::mem::take(&mut out.scratch_scalar);
+        let slots = scratch_prefix(&mut slots_buf, 4 * t.dihedrals.len(), DVec3::ZERO);
+        let yx = scratch_prefix(&mut yx_buf, 2 * t.dihedrals.len(), 0.0);
         slots
             .par_chunks_mut(4)
             .zip(yx.par_chunks_mut(2))
@@ -110,8 +110,8 @@ impl ForceTerm for WallBending {
         gather(&mut out.wall, |k| {
             incidence.of(k).iter().map(|&e| slots[e as usize]).sum()
         });
-        out.scratch = slots;
-        out.scratch_scalar = yx;
+        out.scratch = slots_buf;
+        out.scratch_scalar = yx_buf;
     }
     fn energy(&self, ctx: &Ctx) -> Option<f64> {
         let x = &ctx.state.wall.x;
