@@ -15,3 +15,134 @@
 
 /// The largest leaf, in particles, of a loop over particles that sums over neighbours.
 pub const LEAF: usize = 128;
+
+use rayon::Yield;
+use std::cell::RefCell;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// How long a kept-warm worker polls for jobs without finding one before it returns to rayon
+/// (which then puts it to sleep after its own few rounds of `sched_yield`).
+pub const SPIN_LIMIT: Duration = Duration::from_millis(1);
+
+thread_local! {
+    /// On the thread that steps a system: how many of its pool's other workers are kept warm.
+    static WARM: RefCell<Option<Arc<AtomicUsize>>> = const { RefCell::new(None) };
+}
+
+/// Keeps the other workers of the current rayon pool polling for jobs instead of sleeping, for up
+/// to [`SPIN_LIMIT`] of idleness; called at every step, it restarts them once they have stopped.
+///
+/// Why: rayon puts a worker to sleep after about 33 rounds of `sched_yield` without work (10-20
+/// µs here), and on these VMs a sleeping worker runs again only about 40 µs after it is woken
+/// (`perf sched timehist`: 38 µs mean scheduling delay). The paper cell's step is 1 ms of some
+/// twenty parallel regions separated by short serial stretches (the wall damping sweep, the mass
+/// transfer), so its second worker slept twice a step and was off its core 27 % of the time:
+/// each region after a sleep started on one thread. A polling worker takes a job within a
+/// microsecond. The poll is rayon's own `yield_now` (take a job from any deque, run it), so which
+/// thread runs a job changes as usual and the results do not.
+///
+/// Does nothing outside a pool or in a pool of one thread.
+pub fn keep_warm() {
+    let Some(me) = rayon::current_thread_index() else {
+        return;
+    };
+    let others = rayon::current_num_threads().saturating_sub(1);
+    if others == 0 {
+        return;
+    }
+    WARM.with(|w| {
+        let mut w = w.borrow_mut();
+        let active = w.get_or_insert_with(|| Arc::new(AtomicUsize::new(0)));
+        if active.load(Ordering::Acquire) > 0 {
+            return;
+        }
+        active.store(others, Ordering::Release);
+        let active = Arc::clone(active);
+        rayon::spawn_broadcast(move |ctx| {
+            if ctx.index() != me {
+                poll_for_jobs();
+                active.fetch_sub(1, Ordering::AcqRel);
+            }
+        });
+    });
+}
+
+/// How many workers of the current pool [`keep_warm`] keeps polling from this thread now.
+pub fn warm_workers() -> usize {
+    WARM.with(|w| w.borrow().as_ref().map_or(0, |a| a.load(Ordering::Acquire)))
+}
+
+/// Runs the pool's jobs as they appear until none has appeared for [`SPIN_LIMIT`].
+fn poll_for_jobs() {
+    let mut last_job = Instant::now();
+    let mut idle_rounds = 0u32;
+    loop {
+        match rayon::yield_now() {
+            Some(Yield::Executed) => {
+                last_job = Instant::now();
+                idle_rounds = 0;
+            }
+            Some(Yield::Idle) => {
+                idle_rounds += 1;
+                // let the OS run anything else that is waiting, now and then
+                if idle_rounds.is_multiple_of(64) {
+                    if last_job.elapsed() > SPIN_LIMIT {
+                        return;
+                    }
+                    std::thread::yield_now();
+                } else {
+                    std::hint::spin_loop();
+                }
+            }
+            None => return,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rayon::prelude::*;
+
+    fn pool(n: usize) -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    }
+
+    #[test]
+    fn kept_warm_workers_run_jobs_and_stop_by_themselves_once_idle() {
+        pool(3).install(|| {
+            keep_warm();
+            assert_eq!(warm_workers(), 2, "both other workers poll");
+            // a second call while they poll starts no more
+            keep_warm();
+            assert!(warm_workers() <= 2);
+            // the pool still runs parallel work, with the usual result
+            let s: u64 = (0..100_000u64).into_par_iter().map(|i| i * i).sum();
+            assert_eq!(s, (0..100_000u64).map(|i| i * i).sum::<u64>());
+            // idle for far longer than SPIN_LIMIT: they return to rayon
+            let t = Instant::now();
+            while warm_workers() > 0 && t.elapsed() < Duration::from_secs(5) {
+                std::thread::sleep(SPIN_LIMIT);
+            }
+            assert_eq!(warm_workers(), 0, "the pollers stopped");
+            // and the next call starts them again
+            keep_warm();
+            assert_eq!(warm_workers(), 2);
+        });
+    }
+
+    #[test]
+    fn nothing_is_kept_warm_outside_a_pool_or_in_a_pool_of_one() {
+        keep_warm();
+        assert_eq!(warm_workers(), 0);
+        pool(1).install(|| {
+            keep_warm();
+            assert_eq!(warm_workers(), 0);
+        });
+    }
+}
