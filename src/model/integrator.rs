@@ -10,7 +10,8 @@
 
 use crate::model::mass_transfer;
 use crate::model::smoothing;
-use crate::model::system::System;
+use crate::model::state::{CellRange, FluidState};
+use crate::model::system::{CellFlux, System};
 use rayon::prelude::*;
 
 impl System {
@@ -39,40 +40,15 @@ impl System {
             }
             (false, None) => kick_drift(&mut w.x, &mut w.v, &mut w.v_pred, &w.a, dt),
         };
-        // wall and fluid side by side: one fork-join instead of two in a row
+        // wall and fluid side by side: one fork-join instead of two in a row. The mass transfer
+        // (serial sums over each cell's fluid) rides on the fluid side, in the shadow of the
+        // wall's serial damping sweep, instead of as a serial stretch after the join.
+        let (flux, cells) = (&mut self.flux, &s.cells);
+        let (wall_area, mean_pressure) = (&self.wall_area, &self.mean_pressure);
         rayon::join(wall, || {
-            kick_drift(&mut f.x, &mut f.v, &mut f.v_pred, &f.a, dt)
+            kick_drift(&mut f.x, &mut f.v, &mut f.v_pred, &f.a, dt);
+            transfer_mass(flux, f, cells, wall_area, mean_pressure, dt);
         });
-        for (c, flux) in self.flux.iter_mut().enumerate() {
-            if let Some(target) = flux.drain_to {
-                let before = s.fluid_mass(c);
-                let rate = -flux.rho0 * flux.permeability * self.wall_area[c] * flux.drain_drive;
-                // the last step takes exactly what is left, so the state's X/X0 is exact
-                let dm = (rate * dt).max(target - before).min(0.0);
-                mass_transfer::distribute(&mut s.fluid, s.cells[c].fluid.clone(), dm);
-                flux.transferred += s.fluid_mass(c) - before;
-                if before + dm <= target {
-                    flux.drain_to = None;
-                }
-            } else if flux.on && flux.permeability > 0.0 {
-                let rate = mass_transfer::mass_rate(
-                    flux.rho0,
-                    flux.permeability,
-                    self.wall_area[c],
-                    flux.osmotic,
-                    self.mean_pressure[c],
-                );
-                let before = s.fluid_mass(c);
-                mass_transfer::distribute(&mut s.fluid, s.cells[c].fluid.clone(), rate * dt);
-                flux.transferred += s.fluid_mass(c) - before;
-                flux.sign_flips = if rate * flux.last_rate < 0.0 {
-                    flux.sign_flips + 1
-                } else {
-                    0
-                };
-                flux.last_rate = rate;
-            }
-        }
         self.mark("kick, drift, mass transfer");
         let s = &mut self.state;
         smoothing::update(&mut s.fluid, &s.cells, self.h0, self.h_update);
@@ -82,6 +58,50 @@ impl System {
         let s = &mut self.state;
         s.t += dt;
         s.step += 1;
+    }
+}
+
+/// Water across each cell's wall over dt (physics.md 2.11): protocol A's drain while it lasts,
+/// else the osmotic law, spread uniformly over the cell's fluid particles.
+fn transfer_mass(
+    flux: &mut [CellFlux],
+    f: &mut FluidState,
+    cells: &[CellRange],
+    wall_area: &[f64],
+    mean_pressure: &[f64],
+    dt: f64,
+) {
+    // the cell's fluid mass, summed as State::fluid_mass sums it
+    let mass = |f: &FluidState, c: usize| -> f64 { f.m[cells[c].fluid.clone()].iter().sum() };
+    for (c, flux) in flux.iter_mut().enumerate() {
+        if let Some(target) = flux.drain_to {
+            let before = mass(f, c);
+            let rate = -flux.rho0 * flux.permeability * wall_area[c] * flux.drain_drive;
+            // the last step takes exactly what is left, so the state's X/X0 is exact
+            let dm = (rate * dt).max(target - before).min(0.0);
+            mass_transfer::distribute(f, cells[c].fluid.clone(), dm);
+            flux.transferred += mass(f, c) - before;
+            if before + dm <= target {
+                flux.drain_to = None;
+            }
+        } else if flux.on && flux.permeability > 0.0 {
+            let rate = mass_transfer::mass_rate(
+                flux.rho0,
+                flux.permeability,
+                wall_area[c],
+                flux.osmotic,
+                mean_pressure[c],
+            );
+            let before = mass(f, c);
+            mass_transfer::distribute(f, cells[c].fluid.clone(), rate * dt);
+            flux.transferred += mass(f, c) - before;
+            flux.sign_flips = if rate * flux.last_rate < 0.0 {
+                flux.sign_flips + 1
+            } else {
+                0
+            };
+            flux.last_rate = rate;
+        }
     }
 }
 
