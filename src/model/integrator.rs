@@ -12,6 +12,8 @@ use crate::model::mass_transfer;
 use crate::model::smoothing;
 use crate::model::state::{CellRange, FluidState};
 use crate::model::system::{CellFlux, System};
+use crate::model::verlet::{Displacement, nan_max};
+use glam::DVec3;
 use rayon::prelude::*;
 
 impl System {
@@ -25,36 +27,52 @@ impl System {
         let s = &mut self.state;
         let (w, f) = (&mut s.wall, &mut s.fluid);
         let (bonds, damping, fixed) = (&self.topo.bonds, &self.damping_split, self.wall_fixed);
+        // each drift also measures how far its particles are from where the neighbour lists
+        // were built, so the lists' stale check needs no pass of its own
+        let (wall_ref, fluid_ref) = self.nb.reference_positions();
         let wall = || match (fixed, damping) {
-            (true, _) => {}
+            (true, _) => Some(0.0),
             (false, Some(damping)) => {
                 for (v, a) in w.v.iter_mut().zip(&w.a) {
                     *v += half * *a;
                 }
                 damping.apply(bonds, &w.x, &mut w.v, w.mass, dt);
-                for ((x, v), (vp, a)) in w.x.iter_mut().zip(&w.v).zip(w.v_pred.iter_mut().zip(&w.a))
+                let measure = wall_ref.len() == w.x.len();
+                let mut d2 = 0.0;
+                for (k, (x, (vp, (v, a)))) in
+                    w.x.iter_mut()
+                        .zip(w.v_pred.iter_mut().zip(w.v.iter().zip(&w.a)))
+                        .enumerate()
                 {
                     *x += dt * *v;
                     *vp = *v + half * *a;
+                    if measure {
+                        d2 = nan_max(d2, (*x - wall_ref[k]).length_squared());
+                    }
                 }
+                measure.then(|| d2.sqrt())
             }
-            (false, None) => kick_drift(&mut w.x, &mut w.v, &mut w.v_pred, &w.a, dt),
+            (false, None) => kick_drift(&mut w.x, &mut w.v, &mut w.v_pred, &w.a, dt, wall_ref),
         };
         // wall and fluid side by side: one fork-join instead of two in a row. The mass transfer
         // (serial sums over each cell's fluid) rides on the fluid side, in the shadow of the
         // wall's serial damping sweep, instead of as a serial stretch after the join.
         let (flux, cells) = (&mut self.flux, &s.cells);
         let (wall_area, mean_pressure) = (&self.wall_area, &self.mean_pressure);
-        rayon::join(wall, || {
-            kick_drift(&mut f.x, &mut f.v, &mut f.v_pred, &f.a, dt);
+        let (d_wall, d_fluid) = rayon::join(wall, || {
+            let d = kick_drift(&mut f.x, &mut f.v, &mut f.v_pred, &f.a, dt, fluid_ref);
             transfer_mass(flux, f, cells, wall_area, mean_pressure, dt);
+            d
         });
+        let moved = d_wall
+            .zip(d_fluid)
+            .map(|(wall, fluid)| Displacement { wall, fluid });
         self.mark("kick, drift, mass transfer");
         let s = &mut self.state;
         smoothing::update(&mut s.fluid, &s.cells, self.h0, self.h_update);
         self.mark("smoothing length");
         // the last kick v += dt/2 a rides in the pass that computes a
-        self.evaluate_then_kick(Some(half));
+        self.evaluate_then_kick(Some(half), moved);
         let s = &mut self.state;
         s.t += dt;
         s.step += 1;
@@ -105,23 +123,77 @@ fn transfer_mass(
     }
 }
 
-/// v += dt/2 a; x += dt v; v_pred = v + dt/2 a.
+/// v += dt/2 a; x += dt v; v_pred = v + dt/2 a. Returns max |x - x_ref| [m] when `x_ref` holds
+/// a reference position for every particle (NaN if some position is not finite), else None.
 fn kick_drift(
-    x: &mut [glam::DVec3],
-    v: &mut [glam::DVec3],
-    v_pred: &mut [glam::DVec3],
-    a: &[glam::DVec3],
+    x: &mut [DVec3],
+    v: &mut [DVec3],
+    v_pred: &mut [DVec3],
+    a: &[DVec3],
     dt: f64,
-) {
+    x_ref: &[DVec3],
+) -> Option<f64> {
     let half = 0.5 * dt;
-    x.par_iter_mut()
+    let step = |x: &mut DVec3, v: &mut DVec3, vp: &mut DVec3, a: &DVec3| {
+        *v += half * *a;
+        *x += dt * *v;
+        *vp = *v + half * *a;
+    };
+    let particles = x
+        .par_iter_mut()
         .zip(v.par_iter_mut())
         .zip(v_pred.par_iter_mut())
         .zip(a.par_iter())
-        .with_min_len(512)
-        .for_each(|(((x, v), vp), a)| {
-            *v += half * *a;
-            *x += dt * *v;
-            *vp = *v + half * *a;
-        });
+        .with_min_len(512);
+    if x_ref.len() != particles.len() {
+        particles.for_each(|(((x, v), vp), a)| step(x, v, vp, a));
+        return None;
+    }
+    let d2 = particles
+        .zip(x_ref.par_iter())
+        .map(|((((x, v), vp), a), r)| {
+            step(x, v, vp, a);
+            (*x - *r).length_squared()
+        })
+        .reduce(|| 0.0, nan_max);
+    Some(d2.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::verlet::max_displacement;
+
+    #[test]
+    fn the_drift_measures_the_displacement_from_the_reference_exactly() {
+        let n = 3000;
+        let p = |i: usize, s: f64| DVec3::new((i as f64 * s).sin(), (i as f64 * 0.7).cos(), 0.1);
+        let x_ref: Vec<DVec3> = (0..n).map(|i| p(i, 1.3)).collect();
+        let mut x: Vec<DVec3> = x_ref.iter().map(|r| *r + 1e-3 * p(7, 0.1)).collect();
+        let mut v: Vec<DVec3> = (0..n).map(|i| p(i, 2.9)).collect();
+        let a: Vec<DVec3> = (0..n).map(|i| p(i, 0.37) * 50.0).collect();
+        let mut vp = vec![DVec3::ZERO; n];
+        let (x0, v0) = (x.clone(), v.clone());
+        let dt = 1e-3;
+        let d = kick_drift(&mut x, &mut v, &mut vp, &a, dt, &x_ref);
+        // the leapfrog update itself
+        for i in 0..n {
+            let vh = v0[i] + 0.5 * dt * a[i];
+            assert_eq!(v[i], vh);
+            assert_eq!(x[i], x0[i] + dt * vh);
+            assert_eq!(vp[i], vh + 0.5 * dt * a[i]);
+        }
+        // the same bits as the stale check's own pass
+        assert_eq!(d, Some(max_displacement(&x, &x_ref)));
+        assert!(d.unwrap() > 0.0);
+        // no reference (before the first list build): the update still runs, nothing measured
+        let (mut x2, mut v2) = (x0.clone(), v0.clone());
+        assert_eq!(kick_drift(&mut x2, &mut v2, &mut vp, &a, dt, &[]), None);
+        assert_eq!(x2, x);
+        // a non-finite position is reported, not dropped by the maximum
+        let mut x3 = x0.clone();
+        x3[1234].z = f64::NAN;
+        let d = kick_drift(&mut x3, &mut v0.clone(), &mut vp, &a, dt, &x_ref);
+        assert!(d.unwrap().is_nan());
+    }
 }

@@ -9,7 +9,7 @@ use crate::model::params::{HUpdate, KernelGradient};
 use crate::model::sph;
 use crate::model::state::State;
 use crate::model::topology::WallTopology;
-use crate::model::verlet::Neighbourhood;
+use crate::model::verlet::{Displacement, Neighbourhood};
 use rayon::prelude::*;
 
 /// Mass transfer of one cell (physics.md 2.11).
@@ -100,13 +100,18 @@ impl System {
     /// Density, pressure, all forces and the accelerations at the current positions (using the
     /// predicted velocities already in `v_pred`).
     pub fn evaluate(&mut self) {
-        self.evaluate_then_kick(None);
+        self.evaluate_then_kick(None, None);
     }
 
     /// [`Self::evaluate`], and with `Some(dt/2)` the step's last kick v += dt/2 a in the same
-    /// pass as the accelerations (one pass over the particles instead of two).
-    pub(crate) fn evaluate_then_kick(&mut self, kick: Option<f64>) {
-        let rebuilt = self.nb.update(&self.state, Kernel::SUPPORT);
+    /// pass as the accelerations (one pass over the particles instead of two). `moved`: the
+    /// displacements since the last list build, if the drift measured them.
+    pub(crate) fn evaluate_then_kick(&mut self, kick: Option<f64>, moved: Option<Displacement>) {
+        // with the h update off, h never changes after the scene is built
+        let h_fixed = self.h_update == HUpdate::Off;
+        let rebuilt = self
+            .nb
+            .update_moved(&self.state, Kernel::SUPPORT, moved, h_fixed);
         self.mark(if rebuilt {
             "neighbour rebuilds"
         } else {

@@ -13,6 +13,15 @@ use glam::DVec3;
 use rayon::prelude::*;
 use std::ops::Range;
 
+/// The largest displacement of a wall and of a fluid particle since the last list build [m]
+/// (NaN if some position is not finite), measured by the drift that moved them, so the stale
+/// check needs no pass over the particles of its own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Displacement {
+    pub wall: f64,
+    pub fluid: f64,
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Neighbourhood {
     /// Fluid i -> fluid j (j != i, same cell).
@@ -63,11 +72,29 @@ impl Neighbourhood {
 
     /// Rebuilds the lists if needed; returns whether it did.
     pub fn update(&mut self, s: &State, support: f64) -> bool {
-        if self.rebuilds > 0 && !self.stale(s, support) {
+        self.update_moved(s, support, None, false)
+    }
+
+    /// [`Self::update`] with the displacements since the last build already measured (by the
+    /// drift, against [`Self::reference_positions`]) and, with `h_fixed`, no h changed since the
+    /// build: the check then reads no particle at all.
+    pub fn update_moved(
+        &mut self,
+        s: &State,
+        support: f64,
+        moved: Option<Displacement>,
+        h_fixed: bool,
+    ) -> bool {
+        if self.rebuilds > 0 && !self.stale(s, support, moved, h_fixed) {
             return false;
         }
         self.build(s, h_max(s), support);
         true
+    }
+
+    /// The wall and fluid positions at the last build (empty before the first).
+    pub fn reference_positions(&self) -> (&[DVec3], &[DVec3]) {
+        (&self.x_wall_ref, &self.x_fluid_ref)
     }
 
     /// Rebuilds the lists now (benchmarks time the build with this).
@@ -75,39 +102,42 @@ impl Neighbourhood {
         self.build(s, h_max(s), support);
     }
 
-    fn stale(&self, s: &State, support: f64) -> bool {
-        // a maximum is exact whatever the split, so this reduction may run in parallel
-        let max_disp = |now: &[DVec3], then: &[DVec3]| {
-            now.par_iter()
-                .zip(then.par_iter())
-                .with_min_len(4096)
-                .map(|(a, b)| (*a - *b).length_squared())
-                .reduce(|| 0.0, nan_max)
-                .sqrt()
-        };
-        let d_wall = || {
-            if self.walls_fixed {
-                0.0
-            } else {
-                max_disp(&s.wall.x, &self.x_wall_ref)
-            }
+    fn stale(&self, s: &State, support: f64, moved: Option<Displacement>, h_fixed: bool) -> bool {
+        let walls_fixed = self.walls_fixed;
+        let d_wall = || match moved {
+            _ if walls_fixed => 0.0,
+            Some(m) => m.wall,
+            None => max_displacement(&s.wall.x, &self.x_wall_ref),
         };
         // the fluid's largest displacement and largest growth of h, in one pass; a pair's
         // support 2 h_ij grows by at most 2 x the largest growth of one h
         let pair_max = |a: (f64, f64), b: (f64, f64)| (nan_max(a.0, b.0), nan_max(a.1, b.1));
-        let fluid = || {
-            s.fluid
-                .x
-                .par_iter()
-                .zip(self.x_fluid_ref.par_iter())
-                .zip(s.fluid.h.par_iter().zip(self.h_ref.par_iter()))
-                .with_min_len(4096)
-                .map(|((x, xr), (h, hr))| ((*x - *xr).length_squared(), h - hr))
-                .reduce(|| (0.0, 0.0), pair_max)
+        let fluid = || match moved {
+            Some(m) if h_fixed => (m.fluid, 0.0),
+            Some(m) => {
+                let dh = s.fluid.h.par_iter().zip(self.h_ref.par_iter());
+                let dh = dh.with_min_len(4096).map(|(h, hr)| h - hr);
+                (m.fluid, dh.reduce(|| 0.0, nan_max))
+            }
+            None => {
+                let (d2, dh) = s
+                    .fluid
+                    .x
+                    .par_iter()
+                    .zip(self.x_fluid_ref.par_iter())
+                    .zip(s.fluid.h.par_iter().zip(self.h_ref.par_iter()))
+                    .with_min_len(4096)
+                    .map(|((x, xr), (h, hr))| ((*x - *xr).length_squared(), h - hr))
+                    .reduce(|| (0.0, 0.0), pair_max);
+                (d2.sqrt(), dh)
+            }
         };
         // wall and fluid side by side: one fork-join instead of two in a row
-        let (d_wall, (d2_fluid, dh)) = rayon::join(d_wall, fluid);
-        let d = nan_max(d2_fluid.sqrt(), d_wall);
+        let (d_wall, (d_fluid, dh)) = match moved {
+            Some(_) if h_fixed => (d_wall(), fluid()),
+            _ => rayon::join(d_wall, fluid),
+        };
+        let d = nan_max(d_fluid, d_wall);
         let growth = support * dh.max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)
         let margin = 2.0 * d + growth;
@@ -190,8 +220,19 @@ impl Neighbourhood {
     }
 }
 
+/// max |now_i - then_i| [m], NaN if any difference is not finite. A maximum is exact whatever
+/// the split, so the reduction may run in parallel.
+pub(crate) fn max_displacement(now: &[DVec3], then: &[DVec3]) -> f64 {
+    now.par_iter()
+        .zip(then.par_iter())
+        .with_min_len(4096)
+        .map(|(a, b)| (*a - *b).length_squared())
+        .reduce(|| 0.0, nan_max)
+        .sqrt()
+}
+
 /// The larger of two numbers, NaN if either is (f64::max would drop the NaN).
-fn nan_max(a: f64, b: f64) -> f64 {
+pub(crate) fn nan_max(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() {
         f64::NAN
     } else {
@@ -202,4 +243,77 @@ fn nan_max(a: f64, b: f64) -> f64 {
 /// The largest fluid smoothing length [m].
 fn h_max(s: &State) -> f64 {
     s.fluid.h.iter().copied().fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::rng::SplitMix64;
+    use crate::model::state::{CellRange, FluidState, WallState};
+
+    fn cloud(rng: &mut SplitMix64, n: usize) -> Vec<DVec3> {
+        (0..n)
+            .map(|_| DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 10.0)
+            .collect()
+    }
+
+    #[test]
+    fn the_drift_measured_stale_check_decides_as_the_full_one() {
+        let mut rng = SplitMix64::new(11);
+        let (nw, nf) = (150, 250);
+        let mut s = State {
+            wall: WallState {
+                x: cloud(&mut rng, nw),
+                cell: vec![0; nw],
+                ..Default::default()
+            },
+            fluid: FluidState {
+                x: cloud(&mut rng, nf),
+                h: vec![0.6; nf],
+                cell: vec![0; nf],
+                ..Default::default()
+            },
+            cells: vec![CellRange {
+                wall: 0..nw,
+                fluid: 0..nf,
+            }],
+            ..Default::default()
+        };
+        let (support, skin) = (2.0, 0.4);
+        let mut nb = Neighbourhood::new(true, true, 1.0, skin);
+        assert!(nb.update(&s, support), "the first update builds");
+        let built = s.clone();
+        // one particle moved by a fraction of the skin (the threshold is half the skin), the
+        // others jiggled well inside it; wall and fluid in turn, and a non-finite position
+        for (trial, frac) in [0.1, 0.45, 0.4999, 0.5, 0.5001, 0.8, f64::NAN]
+            .into_iter()
+            .enumerate()
+        {
+            for wall in [false, true] {
+                s.clone_from(&built);
+                for x in s.wall.x.iter_mut().chain(s.fluid.x.iter_mut()) {
+                    *x += DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.05 * skin;
+                }
+                let moved = if wall { &mut s.wall.x } else { &mut s.fluid.x };
+                let k = trial * 17 % moved.len();
+                moved[k] = built_x(&built, wall, k) + DVec3::new(0.6, 0.0, -0.8) * frac * skin;
+                let (rw, rf) = nb.reference_positions();
+                let d = Displacement {
+                    wall: max_displacement(&s.wall.x, rw),
+                    fluid: max_displacement(&s.fluid.x, rf),
+                };
+                let full = nb.stale(&s, support, None, false);
+                assert_eq!(nb.stale(&s, support, Some(d), true), full, "{frac} {wall}");
+                assert_eq!(nb.stale(&s, support, Some(d), false), full, "{frac} {wall}");
+                // exactly at the threshold the rounding of |x - x_ref| decides; both agree anyway
+                if frac != 0.5 {
+                    assert_eq!(full, frac >= 0.5 || frac.is_nan(), "{frac} {wall}");
+                }
+            }
+        }
+    }
+
+    fn built_x(s: &State, wall: bool, k: usize) -> DVec3 {
+        if wall { s.wall.x[k] } else { s.fluid.x[k] }
+    }
 }
