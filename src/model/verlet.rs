@@ -152,67 +152,78 @@ impl Neighbourhood {
         let fluid = |c: &CellRange| c.fluid.clone();
         let wall = |c: &CellRange| c.wall.clone();
         self.ff_range = support * h_max;
-        if self.want_ff {
-            let (x, h, skin) = (&s.fluid.x, &s.fluid.h, self.skin);
-            self.ff.rebuild_blocks(
-                &s.fluid.x,
-                &s.fluid.x,
-                &blocks(fluid, fluid),
-                self.ff_range + skin,
-                |i, j| {
-                    let reach = support * 0.5 * (h[i] + h[j]) + skin;
-                    i != j && (x[i] - x[j]).length_squared() < reach * reach
-                },
-            );
-        }
         let empty = |n: usize| PairList {
             offsets: vec![0; n + 1],
             idx: vec![],
         };
+        let (skin, ff_range, ww_range, wx_range) =
+            (self.skin, self.ff_range, self.ww_range, self.wx_range);
+        let (want_ff, want_wf, wf_range) = (self.want_ff, self.want_wf, self.wf_range);
+        let Neighbourhood {
+            ff,
+            fw,
+            wf,
+            wf_entry,
+            fw_owner,
+            ww,
+            wx,
+            ww_exclude: excl,
+            ..
+        } = self;
         // every list is rebuilt into its old storage (PairList::rebuild): no allocation, no
         // page faults; a list a scene does not search is empty, one row per particle
-        if self.ww_range > 0.0 {
-            let excl = &self.ww_exclude;
-            self.ww.rebuild_blocks(
-                &s.wall.x,
-                &s.wall.x,
-                &blocks(wall, wall),
-                self.ww_range + self.skin,
-                |k, j| {
+        let fluid_fluid = || {
+            if want_ff {
+                let (x, h) = (&s.fluid.x, &s.fluid.h);
+                ff.rebuild_blocks(x, x, &blocks(fluid, fluid), ff_range + skin, |i, j| {
+                    let reach = support * 0.5 * (h[i] + h[j]) + skin;
+                    i != j && (x[i] - x[j]).length_squared() < reach * reach
+                });
+            } else {
+                *ff = empty(s.n_fluid());
+            }
+        };
+        let wall_wall = || {
+            if ww_range > 0.0 {
+                let x = &s.wall.x;
+                ww.rebuild_blocks(x, x, &blocks(wall, wall), ww_range + skin, |k, j| {
                     k != j
                         && (excl.idx.is_empty() || excl.of(k).binary_search(&(j as u32)).is_err())
-                },
-            );
-        } else {
-            self.ww = empty(s.n_wall());
-        }
-        if self.wx_range > 0.0 {
-            self.wx
-                .rebuild(&s.wall.x, &s.wall.x, self.wx_range + self.skin, |k, j| {
-                    wc[k] != wc[j]
                 });
-        } else {
-            self.wx = empty(s.n_wall());
-        }
-        if self.want_wf {
-            self.fw.rebuild_blocks(
-                &s.fluid.x,
-                &s.wall.x,
-                &blocks(fluid, wall),
-                self.wf_range + self.skin,
-                |_, _| true,
-            );
-            (self.wf, self.wf_entry) = self.fw.transpose_with_entries(s.n_wall());
-            self.fw_owner = self.fw.owners();
-        } else {
-            self.fw = empty(s.n_fluid());
-            self.wf = empty(s.n_wall());
-            self.wf_entry.clear();
-            self.fw_owner.clear();
-        }
-        if !self.want_ff {
-            self.ff = empty(s.n_fluid());
-        }
+            } else {
+                *ww = empty(s.n_wall());
+            }
+            if wx_range > 0.0 {
+                let x = &s.wall.x;
+                wx.rebuild(x, x, wx_range + skin, |k, j| wc[k] != wc[j]);
+            } else {
+                *wx = empty(s.n_wall());
+            }
+        };
+        let fluid_wall = || {
+            if want_wf {
+                fw.rebuild_blocks(
+                    &s.fluid.x,
+                    &s.wall.x,
+                    &blocks(fluid, wall),
+                    wf_range + skin,
+                    |_, _| true,
+                );
+                let fw = &*fw;
+                rayon::join(
+                    || (*wf, *wf_entry) = fw.transpose_with_entries(s.n_wall()),
+                    || *fw_owner = fw.owners(),
+                );
+            } else {
+                *fw = empty(s.n_fluid());
+                *wf = empty(s.n_wall());
+                wf_entry.clear();
+                fw_owner.clear();
+            }
+        };
+        // the lists side by side: each build's serial parts (its cell grid, the concatenation
+        // of its chunks, the transpose) then overlap another's parallel search
+        rayon::join(fluid_fluid, || rayon::join(wall_wall, fluid_wall));
         self.x_fluid_ref.clone_from(&s.fluid.x);
         self.x_wall_ref.clone_from(&s.wall.x);
         self.h_ref.clone_from(&s.fluid.h);
