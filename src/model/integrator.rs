@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 impl System {
     pub fn step(&mut self) {
-        crate::model::parallel::keep_warm();
+        let _stepping = crate::model::parallel::keep_warm();
         let dt = self.dt;
         let half = 0.5 * dt;
         if let Some(p) = &mut self.profile {

@@ -17,7 +17,7 @@
 pub const LEAF: usize = 128;
 
 use rayon::Yield;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -29,6 +29,21 @@ pub const SPIN_LIMIT: Duration = Duration::from_millis(1);
 thread_local! {
     /// On the thread that steps a system: how many of its pool's other workers are kept warm.
     static WARM: RefCell<Option<Arc<AtomicUsize>>> = const { RefCell::new(None) };
+    /// How many steps this thread is inside (see [`Stepping`]).
+    static STEPPING: Cell<u32> = const { Cell::new(0) };
+}
+
+/// Marks its thread as stepping a system while it lives. A worker inside a step of its own does
+/// not become a poller: a poller returns to its caller only after [`SPIN_LIMIT`] without jobs,
+/// so a step that took up polling while it waited for a join could stall behind another system's
+/// jobs (two systems stepped side by side in one pool; nothing in the project does that).
+#[must_use = "the thread counts as stepping while the guard lives"]
+pub struct Stepping(());
+
+impl Drop for Stepping {
+    fn drop(&mut self) {
+        STEPPING.with(|s| s.set(s.get() - 1));
+    }
 }
 
 /// Keeps the other workers of the current rayon pool polling for jobs instead of sleeping, for up
@@ -43,14 +58,17 @@ thread_local! {
 /// microsecond. The poll is rayon's own `yield_now` (take a job from any deque, run it), so which
 /// thread runs a job changes as usual and the results do not.
 ///
-/// Does nothing outside a pool or in a pool of one thread.
-pub fn keep_warm() {
+/// Starts no poller outside a pool or in a pool of one thread. The returned guard marks this
+/// thread as stepping until the step ends.
+pub fn keep_warm() -> Stepping {
+    STEPPING.with(|s| s.set(s.get() + 1));
+    let stepping = Stepping(());
     let Some(me) = rayon::current_thread_index() else {
-        return;
+        return stepping;
     };
     let others = rayon::current_num_threads().saturating_sub(1);
     if others == 0 {
-        return;
+        return stepping;
     }
     WARM.with(|w| {
         let mut w = w.borrow_mut();
@@ -62,11 +80,14 @@ pub fn keep_warm() {
         let active = Arc::clone(active);
         rayon::spawn_broadcast(move |ctx| {
             if ctx.index() != me {
-                poll_for_jobs();
+                if STEPPING.with(Cell::get) == 0 {
+                    poll_for_jobs();
+                }
                 active.fetch_sub(1, Ordering::AcqRel);
             }
         });
     });
+    stepping
 }
 
 /// How many workers of the current pool [`keep_warm`] keeps polling from this thread now.
@@ -116,10 +137,10 @@ mod tests {
     #[test]
     fn kept_warm_workers_run_jobs_and_stop_by_themselves_once_idle() {
         pool(3).install(|| {
-            keep_warm();
+            let _step = keep_warm();
             assert_eq!(warm_workers(), 2, "both other workers poll");
             // a second call while they poll starts no more
-            keep_warm();
+            let _step = keep_warm();
             assert!(warm_workers() <= 2);
             // the pool still runs parallel work, with the usual result
             let s: u64 = (0..100_000u64).into_par_iter().map(|i| i * i).sum();
@@ -131,17 +152,20 @@ mod tests {
             }
             assert_eq!(warm_workers(), 0, "the pollers stopped");
             // and the next call starts them again
-            keep_warm();
+            let _step = keep_warm();
             assert_eq!(warm_workers(), 2);
         });
     }
 
     #[test]
     fn nothing_is_kept_warm_outside_a_pool_or_in_a_pool_of_one() {
-        keep_warm();
+        let step = keep_warm();
         assert_eq!(warm_workers(), 0);
+        assert_eq!(STEPPING.with(Cell::get), 1);
+        drop(step);
+        assert_eq!(STEPPING.with(Cell::get), 0, "the guard ends the step");
         pool(1).install(|| {
-            keep_warm();
+            let _step = keep_warm();
             assert_eq!(warm_workers(), 0);
         });
     }
