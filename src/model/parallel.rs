@@ -1,4 +1,5 @@
-//! How the particle loops are cut into rayon jobs.
+//! How the particle loops are cut into rayon jobs, and how the pool's other workers stay ready
+//! for them during a step ([`keep_warm`]).
 //!
 //! rayon's adaptive splitter cuts a loop of n items on 2 threads into about four leaves, and
 //! splits further only where a thread steals. On a shared host one core is often slowed by
@@ -13,14 +14,14 @@
 //! uncapped and 1.86-1.92x with leaves of 128 in one set of runs, 1.80-1.91x and 1.84-1.89x in
 //! another; leaves of 1024, 512, 256 and 64 lay between. The 1-thread step time is unchanged.
 
-/// The largest leaf, in particles, of a loop over particles that sums over neighbours.
-pub const LEAF: usize = 128;
-
 use rayon::Yield;
 use std::cell::{Cell, RefCell};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
+
+/// The largest leaf, in particles, of a loop over particles that sums over neighbours.
+pub const LEAF: usize = 128;
 
 /// How long a kept-warm worker polls for jobs without finding one before it returns to rayon
 /// (which then puts it to sleep after its own few rounds of `sched_yield`).
