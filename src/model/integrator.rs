@@ -89,8 +89,7 @@ fn transfer_mass(
     mean_pressure: &[f64],
     dt: f64,
 ) {
-    // the cell's fluid mass, summed as State::fluid_mass sums it
-    let mass = |f: &FluidState, c: usize| -> f64 { f.m[cells[c].fluid.clone()].iter().sum() };
+    let mass = |f: &FluidState, c: usize| f.mass_of(cells[c].fluid.clone());
     for (c, flux) in flux.iter_mut().enumerate() {
         if let Some(target) = flux.drain_to {
             let before = mass(f, c);

@@ -87,6 +87,13 @@ impl State {
 
     /// Fluid mass of one cell [kg].
     pub fn fluid_mass(&self, cell: usize) -> f64 {
-        self.fluid.m[self.cells[cell].fluid.clone()].iter().sum()
+        self.fluid.mass_of(self.cells[cell].fluid.clone())
+    }
+}
+
+impl FluidState {
+    /// Total mass of the particles in `range` [kg], summed in index order.
+    pub fn mass_of(&self, range: Range<usize>) -> f64 {
+        self.m[range].iter().sum()
     }
 }
