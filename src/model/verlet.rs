@@ -103,41 +103,29 @@ impl Neighbourhood {
     }
 
     fn stale(&self, s: &State, support: f64, moved: Option<Displacement>, h_fixed: bool) -> bool {
-        let walls_fixed = self.walls_fixed;
-        let d_wall = || match moved {
-            _ if walls_fixed => 0.0,
-            Some(m) => m.wall,
-            None => max_displacement(&s.wall.x, &self.x_wall_ref),
-        };
-        // the fluid's largest displacement and largest growth of h, in one pass; a pair's
-        // support 2 h_ij grows by at most 2 x the largest growth of one h
-        let pair_max = |a: (f64, f64), b: (f64, f64)| (nan_max(a.0, b.0), nan_max(a.1, b.1));
-        let fluid = || match moved {
-            Some(m) if h_fixed => (m.fluid, 0.0),
-            Some(m) => {
-                let dh = s.fluid.h.par_iter().zip(self.h_ref.par_iter());
-                let dh = dh.with_min_len(4096).map(|(h, hr)| h - hr);
-                (m.fluid, dh.reduce(|| 0.0, nan_max))
+        // unmeasured (a force evaluation outside a step): wall and fluid side by side, one
+        // fork-join instead of two in a row; fixed walls never move
+        let fixed = self.walls_fixed;
+        let Displacement { wall, fluid } = moved.unwrap_or_else(|| {
+            let (wall, fluid) = rayon::join(
+                || (!fixed).then(|| max_displacement(&s.wall.x, &self.x_wall_ref)),
+                || max_displacement(&s.fluid.x, &self.x_fluid_ref),
+            );
+            Displacement {
+                wall: wall.unwrap_or(0.0),
+                fluid,
             }
-            None => {
-                let (d2, dh) = s
-                    .fluid
-                    .x
-                    .par_iter()
-                    .zip(self.x_fluid_ref.par_iter())
-                    .zip(s.fluid.h.par_iter().zip(self.h_ref.par_iter()))
-                    .with_min_len(4096)
-                    .map(|((x, xr), (h, hr))| ((*x - *xr).length_squared(), h - hr))
-                    .reduce(|| (0.0, 0.0), pair_max);
-                (d2.sqrt(), dh)
-            }
+        });
+        let d = nan_max(fluid, if fixed { 0.0 } else { wall });
+        // a pair's support 2 h_ij grows by at most 2 x the largest growth of one h
+        let dh = if h_fixed {
+            0.0
+        } else {
+            let dh = s.fluid.h.par_iter().zip(self.h_ref.par_iter());
+            dh.with_min_len(4096)
+                .map(|(h, hr)| h - hr)
+                .reduce(|| 0.0, nan_max)
         };
-        // wall and fluid side by side: one fork-join instead of two in a row
-        let (d_wall, (d_fluid, dh)) = match moved {
-            Some(_) if h_fixed => (d_wall(), fluid()),
-            _ => rayon::join(d_wall, fluid),
-        };
-        let d = nan_max(d_fluid, d_wall);
         let growth = support * dh.max(0.0);
         // a non-finite displacement also forces a rebuild (the monitors then end the run)
         let margin = 2.0 * d + growth;
