@@ -9,12 +9,12 @@
 //! v^{n+1/2} is damped exactly over dt (damping_split.rs) after its kick and before its drift.
 
 use crate::model::mass_transfer;
+use crate::model::parallel::{self, MaxNonNegative};
 use crate::model::smoothing;
 use crate::model::state::{CellRange, FluidState};
 use crate::model::system::{CellFlux, System};
 use crate::model::verlet::{Displacement, nan_max};
 use glam::DVec3;
-use rayon::prelude::*;
 
 impl System {
     pub fn step(&mut self) {
@@ -138,24 +138,19 @@ fn kick_drift(
         *x += dt * *v;
         *vp = *v + half * *a;
     };
-    let particles = x
-        .par_iter_mut()
-        .zip(v.par_iter_mut())
-        .zip(v_pred.par_iter_mut())
-        .zip(a.par_iter())
-        .with_min_len(512);
-    if x_ref.len() != particles.len() {
-        particles.for_each(|(((x, v), vp), a)| step(x, v, vp, a));
-        return None;
-    }
-    let d2 = particles
-        .zip(x_ref.par_iter())
-        .map(|((((x, v), vp), a), r)| {
-            step(x, v, vp, a);
-            (*x - *r).length_squared()
-        })
-        .reduce(|| 0.0, nan_max);
-    Some(d2.sqrt())
+    let measure = x_ref.len() == x.len();
+    let d2 = MaxNonNegative::new();
+    parallel::chunks_mut3(x, v, v_pred, |s, x, v, vp| {
+        let mut m = 0.0;
+        for (k, (x, (v, vp))) in x.iter_mut().zip(v.iter_mut().zip(vp)).enumerate() {
+            step(x, v, vp, &a[s + k]);
+            if measure {
+                m = nan_max(m, (*x - x_ref[s + k]).length_squared());
+            }
+        }
+        d2.fold(m);
+    });
+    measure.then(|| d2.get().sqrt())
 }
 
 #[cfg(test)]

@@ -7,12 +7,11 @@
 //! Summation density (not continuity) because particle masses change with mass transfer.
 
 use crate::model::kernel::Kernel;
-use crate::model::parallel::LEAF;
+use crate::model::parallel;
 use crate::model::params::KernelKind;
 use crate::model::state::FluidState;
 use crate::model::verlet::Neighbourhood;
 use glam::{DMat3, DVec3};
-use rayon::prelude::*;
 
 /// Summation density of every fluid particle.
 pub fn density(f: &FluidState, nb: &Neighbourhood, kernel: Kernel) -> Vec<f64> {
@@ -44,11 +43,9 @@ fn density_pass(
 ) {
     let (x, m, h) = (&f.x, &f.m, &f.h);
     let at = |j: usize| (x[j], m[j]);
-    rho.par_iter_mut()
-        .enumerate()
-        .with_min_len(64)
-        .with_max_len(LEAF)
-        .for_each(|(i, out)| *out = density_of(i, at, h, nb, kernel, uniform));
+    parallel::for_each_mut(rho, |i, out| {
+        *out = density_of(i, at, h, nb, kernel, uniform)
+    });
 }
 
 /// rho_i = sum_j m_j W(r_ij, h_ij) over i's neighbours and i itself, in list order; `at(j)` is
@@ -116,26 +113,18 @@ fn density_pressure_pass(
     let (x, m, h, rho0) = (&*x, &*m, &*h, &*rho0);
     p_rho2.resize(rho.len(), 0.0);
     // each neighbour's position and mass read from one packed record
-    x.par_iter()
-        .zip(m.par_iter())
-        .with_min_len(1024)
-        .map(|(x, m)| PositionMass { x: *x, m: *m })
-        .collect_into_vec(xm);
+    xm.resize(x.len(), PositionMass::default());
+    parallel::for_each_mut(xm, |i, q| *q = PositionMass { x: x[i], m: m[i] });
     let at = |j: usize| {
         let q = &xm[j];
         (q.x, q.m)
     };
-    rho.par_iter_mut()
-        .zip(p.par_iter_mut().zip(p_rho2.par_iter_mut()))
-        .enumerate()
-        .with_min_len(64)
-        .with_max_len(LEAF)
-        .for_each(|(i, (out, (p, pr2)))| {
-            let s = density_of(i, at, h, nb, kernel, uniform);
-            *out = s;
-            *p = eos.pressure(s, rho0[i]);
-            *pr2 = *p / (s * s);
-        });
+    parallel::for_each_mut3(rho, p, p_rho2, |i, out, p, pr2| {
+        let s = density_of(i, at, h, nb, kernel, uniform);
+        *out = s;
+        *p = eos.pressure(s, rho0[i]);
+        *pr2 = *p / (s * s);
+    });
 }
 
 /// A fluid particle's position [m] and mass [kg] in one 32-byte record.
@@ -169,30 +158,25 @@ pub fn gradient_correction(
     } = f;
     let (x, m, h, rho) = (&*x, &*m, &*h, &*rho);
     grad_corr.resize(x.len(), DMat3::IDENTITY);
-    grad_corr
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(64)
-        .with_max_len(LEAF)
-        .for_each(|(i, out)| {
-            let (xi, hi) = (x[i], h[i]);
-            let mut mat = DMat3::ZERO;
-            for &j in nb.ff.of(i) {
-                let j = j as usize;
-                let d = xi - x[j];
-                let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
-                // grad_i W_ij = g d, and x_j - x_i = -d
-                let g = kernel.dw_over_r(d.length(), inv_h);
-                let v = m[j] / rho[j];
-                mat -= DMat3::from_cols(d * d.x, d * d.y, d * d.z) * (v * g);
-            }
-            let det = mat.determinant();
-            *out = if det.is_finite() && det > 1e-3 {
-                mat.inverse()
-            } else {
-                DMat3::IDENTITY
-            };
-        });
+    parallel::for_each_mut(grad_corr, |i, out| {
+        let (xi, hi) = (x[i], h[i]);
+        let mut mat = DMat3::ZERO;
+        for &j in nb.ff.of(i) {
+            let j = j as usize;
+            let d = xi - x[j];
+            let inv_h = uniform.unwrap_or_else(|| 2.0 / (hi + h[j]));
+            // grad_i W_ij = g d, and x_j - x_i = -d
+            let g = kernel.dw_over_r(d.length(), inv_h);
+            let v = m[j] / rho[j];
+            mat -= DMat3::from_cols(d * d.x, d * d.y, d * d.z) * (v * g);
+        }
+        let det = mat.determinant();
+        *out = if det.is_finite() && det > 1e-3 {
+            mat.inverse()
+        } else {
+            DMat3::IDENTITY
+        };
+    });
 }
 
 /// 1/h when every particle has the same h (then no pair needs a division for it).
@@ -235,15 +219,10 @@ pub fn pressure_into(f: &mut FluidState, eos: Eos) {
         ..
     } = f;
     p_rho2.resize(rho.len(), 0.0);
-    p.par_iter_mut()
-        .zip(p_rho2.par_iter_mut())
-        .zip(rho.par_iter())
-        .zip(rho0.par_iter())
-        .with_min_len(1024)
-        .for_each(|(((p, pr2), rho), rho0)| {
-            *p = eos.pressure(*rho, *rho0);
-            *pr2 = *p / (rho * rho);
-        });
+    parallel::for_each_mut2(p, p_rho2, |i, p, pr2| {
+        *p = eos.pressure(rho[i], rho0[i]);
+        *pr2 = *p / (rho[i] * rho[i]);
+    });
 }
 
 /// Mass-weighted mean pressure of the fluid particles in `range` [Pa].

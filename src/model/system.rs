@@ -5,12 +5,12 @@
 use crate::model::forces::{Ctx, ForceTerm, Forces};
 use crate::model::kernel::Kernel;
 use crate::model::measure;
+use crate::model::parallel;
 use crate::model::params::{HUpdate, KernelGradient};
 use crate::model::sph;
 use crate::model::state::State;
 use crate::model::topology::WallTopology;
 use crate::model::verlet::{Displacement, Neighbourhood};
-use rayon::prelude::*;
 
 /// Mass transfer of one cell (physics.md 2.11).
 #[derive(Clone, Debug)]
@@ -157,37 +157,24 @@ impl System {
         }
         let s = &mut self.state;
         let (w, fl) = (&mut s.wall, &mut s.fluid);
-        let wall_side = || {
+        // fixed walls keep a = 0 and v = 0 (their forces are not computed either)
+        if !self.wall_fixed {
             let inv_mw = 1.0 / w.mass;
-            w.a.par_iter_mut()
-                .zip(w.v.par_iter_mut().zip(forces.wall.par_iter()))
-                .with_min_len(1024)
-                .for_each(|(a, (v, f))| {
-                    *a = *f * inv_mw;
-                    if let Some(half) = kick {
-                        *v += half * *a;
-                    }
-                })
-        };
-        let mut fluid_side = || {
-            fl.a.par_iter_mut()
-                .zip(fl.v.par_iter_mut())
-                .zip(forces.fluid.par_iter().zip(fl.m.par_iter()))
-                .with_min_len(1024)
-                .for_each(|((a, v), (f, m))| {
-                    *a = *f / *m;
-                    if let Some(half) = kick {
-                        *v += half * *a;
-                    }
-                })
-        };
-        // fixed walls keep a = 0 and v = 0 (their forces are not computed either); otherwise
-        // wall and fluid side by side, one fork-join instead of two in a row
-        if self.wall_fixed {
-            fluid_side();
-        } else {
-            rayon::join(wall_side, fluid_side);
+            let fw = &forces.wall;
+            parallel::for_each_mut2(&mut w.a, &mut w.v, |k, a, v| {
+                *a = fw[k] * inv_mw;
+                if let Some(half) = kick {
+                    *v += half * *a;
+                }
+            });
         }
+        let (ff, m) = (&forces.fluid, &fl.m);
+        parallel::for_each_mut2(&mut fl.a, &mut fl.v, |i, a, v| {
+            *a = ff[i] / m[i];
+            if let Some(half) = kick {
+                *v += half * *a;
+            }
+        });
         self.forces = forces;
         // per-cell pressure and area feed the mass transfer and the measurements of cell scenes;
         // a scene without mass transfer (the dam break) needs neither
@@ -202,11 +189,9 @@ impl System {
             // is the bits of measure::surface_area
             let (x, tris) = (&s.wall.x, &self.topo.triangles);
             self.triangle_area.resize(tris.len(), 0.0);
-            self.triangle_area
-                .par_iter_mut()
-                .zip(tris.par_iter())
-                .with_min_len(512)
-                .for_each(|(a, t)| *a = measure::triangle_area(x, t));
+            parallel::for_each_mut(&mut self.triangle_area, |k, a| {
+                *a = measure::triangle_area(x, &tris[k])
+            });
         }
         for c in 0..cells {
             self.mean_pressure[c] = sph::mean_pressure(&s.fluid, s.cells[c].fluid.clone());

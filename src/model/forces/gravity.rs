@@ -6,7 +6,6 @@
 
 use super::{Ctx, Field, ForceTerm, Forces, Needs};
 use glam::DVec3;
-use rayon::prelude::*;
 
 pub struct Gravity {
     pub g: DVec3,
@@ -24,11 +23,7 @@ impl ForceTerm for Gravity {
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
         let m = &ctx.state.fluid.m;
-        out.fluid
-            .par_iter_mut()
-            .zip(m.par_iter())
-            .with_min_len(1024)
-            .for_each(|(f, m)| *f += *m * self.g);
+        crate::model::parallel::for_each_mut(&mut out.fluid, |i, f| *f += m[i] * self.g);
     }
     fn energy(&self, ctx: &Ctx) -> Option<f64> {
         let f = &ctx.state.fluid;

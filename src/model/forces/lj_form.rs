@@ -73,42 +73,34 @@ pub(crate) fn add_wall_fluid(ctx: &Ctx, out: &mut Forces, form: &LjForm, r_lo: f
 /// and keeps each pair force in `out.scratch`; the wall side then sums those along the transposed
 /// lists. Both sums run in a fixed order, and the pair forces are exactly opposite.
 pub(crate) fn add_wall_fluid_pairs(ctx: &Ctx, out: &mut Forces, f: impl Fn(f64) -> f64 + Sync) {
-    use rayon::prelude::*;
     let (xf, xw) = (&ctx.state.fluid.x, &ctx.state.wall.x);
     let nb = ctx.nb;
     let fw = &nb.fw;
     if !ctx.wall_forces {
         // fixed walls (a benchmark tank): only the few fluid particles near them have pairs,
         // so the rows without any are skipped rather than read and written back unchanged
-        out.fluid
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(1024)
-            .for_each(|(i, o)| {
-                let row = fw.of(i);
-                if row.is_empty() {
-                    return;
-                }
-                let xi = xf[i];
-                let mut acc = DVec3::ZERO;
-                for &k in row {
-                    let d = xi - xw[k as usize];
-                    acc += f(d.length_squared()) * d;
-                }
-                *o += acc;
-            });
+        crate::model::parallel::for_each_mut(&mut out.fluid, |i, o| {
+            let row = fw.of(i);
+            if row.is_empty() {
+                return;
+            }
+            let xi = xf[i];
+            let mut acc = DVec3::ZERO;
+            for &k in row {
+                let d = xi - xw[k as usize];
+                acc += f(d.length_squared()) * d;
+            }
+            *o += acc;
+        });
         return;
     }
     let mut pair_buf = std::mem::take(&mut out.scratch);
     let pair = scratch_prefix(&mut pair_buf, fw.total(), DVec3::ZERO);
     let owner = &nb.fw_owner;
-    pair.par_iter_mut()
-        .zip(fw.idx.par_iter().zip(owner.par_iter()))
-        .with_min_len(256)
-        .for_each(|(slot, (&k, &i))| {
-            let d = xf[i as usize] - xw[k as usize];
-            *slot = f(d.length_squared()) * d;
-        });
+    crate::model::parallel::for_each_mut(pair, |e, slot| {
+        let d = xf[owner[e] as usize] - xw[fw.idx[e] as usize];
+        *slot = f(d.length_squared()) * d;
+    });
     gather(&mut out.fluid, |i| {
         let (a, b) = (fw.offsets[i] as usize, fw.offsets[i + 1] as usize);
         pair[a..b].iter().sum()

@@ -65,14 +65,12 @@ impl Forces {
     /// Zeroes the fluid forces, and the wall forces unless `walls` is false (fixed walls: their
     /// forces are neither computed nor read).
     pub fn clear(&mut self, walls: bool) {
-        use rayon::prelude::*;
-        let zero = |v: &mut Vec<DVec3>| v.par_chunks_mut(4096).for_each(|c| c.fill(DVec3::ZERO));
-        let (w, f) = (&mut self.wall, &mut self.fluid);
+        let zero =
+            |v: &mut Vec<DVec3>| crate::model::parallel::chunks_mut(v, |_, c| c.fill(DVec3::ZERO));
         if walls {
-            rayon::join(|| zero(w), || zero(f));
-        } else {
-            zero(f);
+            zero(&mut self.wall);
         }
+        zero(&mut self.fluid);
     }
 }
 
@@ -139,10 +137,5 @@ pub(crate) fn scratch_prefix<T: Clone>(buf: &mut Vec<T>, n: usize, fill: T) -> &
 
 /// Adds per-particle gathered contributions in parallel: `out[i] += f(i)`.
 pub(crate) fn gather(out: &mut [DVec3], f: impl Fn(usize) -> DVec3 + Sync) {
-    use rayon::prelude::*;
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(64)
-        .with_max_len(crate::model::parallel::LEAF)
-        .for_each(|(i, o)| *o += f(i));
+    crate::model::parallel::for_each_mut(out, |i, o| *o += f(i));
 }

@@ -33,7 +33,6 @@ impl SphPressureViscosity {
     /// The pass with the kernel known at compile time (so its `match` folds away).
     #[inline(always)]
     fn pass<const CORR: bool>(&self, ctx: &Ctx, out: &mut Forces, k: Kernel) {
-        use rayon::prelude::*;
         let f = &ctx.state.fluid;
         let (m, rho, h) = (&f.m, &f.rho, &f.h);
         let corr = &f.grad_corr;
@@ -47,19 +46,15 @@ impl SphPressureViscosity {
         let (x, v, pr) = (&f.x, &f.v_pred, &f.p_rho2);
         rec.resize(x.len(), NeighbourRecord::default());
         let m_rho = scratch_prefix(&mut m_rho_buf, x.len(), 0.0);
-        rec.par_iter_mut()
-            .zip(m_rho.par_iter_mut())
-            .enumerate()
-            .with_min_len(1024)
-            .for_each(|(i, (r, mr))| {
-                *r = NeighbourRecord {
-                    x: x[i],
-                    m: m[i],
-                    v: v[i],
-                    p_rho2: pr[i],
-                };
-                *mr = m[i] / rho[i];
-            });
+        crate::model::parallel::for_each_mut2(&mut rec, m_rho, |i, r, mr| {
+            *r = NeighbourRecord {
+                x: x[i],
+                m: m[i],
+                v: v[i],
+                p_rho2: pr[i],
+            };
+            *mr = m[i] / rho[i];
+        });
         gather(&mut out.fluid, |i| {
             let NeighbourRecord {
                 x: xi,

@@ -9,6 +9,7 @@
 //! difference is always wrapped into (-pi, pi]). k_b [N m/rad]; zero force on the initial mesh.
 
 use super::{Ctx, Field, ForceTerm, Forces, Needs, gather, scratch_prefix};
+use crate::model::parallel;
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
@@ -78,7 +79,6 @@ impl ForceTerm for WallBending {
         Needs::default()
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
-        use rayon::prelude::*;
         let x = &ctx.state.wall.x;
         let t = ctx.topo;
         // per-dihedral forces on its four vertices into the scratch buffer (in parallel), then
@@ -87,25 +87,17 @@ impl ForceTerm for WallBending {
         let mut yx_buf = std::mem::take(&mut out.scratch_scalar);
         let slots = scratch_prefix(&mut slots_buf, 4 * t.dihedrals.len(), DVec3::ZERO);
         let yx = scratch_prefix(&mut yx_buf, 2 * t.dihedrals.len(), 0.0);
-        slots
-            .par_chunks_mut(4)
-            .zip(yx.par_chunks_mut(2))
-            .zip(t.dihedrals.par_iter())
-            .with_min_len(128)
-            .for_each(|((s, yx), d)| {
-                let p = d.map(|i| x[i as usize]);
-                let (args, grad) = dihedral_parts(p[0], p[1], p[2], p[3]);
-                yx.copy_from_slice(&args);
-                s.copy_from_slice(&grad);
-            });
-        slots
-            .par_chunks_mut(4)
-            .zip(yx.par_chunks(2).zip(t.phi0.par_iter()))
-            .with_min_len(128)
-            .for_each(|(s, (yx, phi0))| {
-                let c = -self.k_b * wrap_angle(yx[0].atan2(yx[1]) - phi0);
-                s.iter_mut().for_each(|g| *g *= c);
-            });
+        let (slots4, yx2) = (slots.as_chunks_mut::<4>().0, yx.as_chunks_mut::<2>().0);
+        parallel::for_each_mut2(slots4, yx2, |e, s, yx| {
+            let p = t.dihedrals[e].map(|i| x[i as usize]);
+            let (args, grad) = dihedral_parts(p[0], p[1], p[2], p[3]);
+            *yx = args;
+            *s = grad;
+        });
+        parallel::for_each_mut2(slots4, yx2, |e, s, yx| {
+            let c = -self.k_b * wrap_angle(yx[0].atan2(yx[1]) - t.phi0[e]);
+            s.iter_mut().for_each(|g| *g *= c);
+        });
         let incidence = &t.dihedral_slots;
         gather(&mut out.wall, |k| {
             incidence.of(k).iter().map(|&e| slots[e as usize]).sum()
