@@ -1,18 +1,22 @@
-//! How the particle loops are cut into rayon jobs, and how the pool's other workers stay ready
-//! for them during a step ([`keep_warm`]).
+//! How the particle loops are shared between the pool's threads ([`for_each_chunk`] and its
+//! slice forms), and how the pool's other workers stay ready for them during a step
+//! ([`keep_warm`]).
 //!
-//! rayon's adaptive splitter cuts a loop of n items on 2 threads into about four leaves, and
-//! splits further only where a thread steals. On a shared host one core is often slowed by
-//! another tenant for a whole pass; the other core then finishes its own leaves and waits for
-//! the slow core's last leaf, up to n/4 items. Capping a leaf at `LEAF` items lets the free core
-//! take over all but the last `LEAF` of the slow core's work, for one rayon job (well under a
-//! microsecond) per leaf. The cap changes which thread sums a particle, never how: every capped
-//! loop writes each particle's own result, so the bits do not depend on it.
+//! A rayon loop cuts n items on 2 threads into about four leaves, and splits further only where a
+//! thread steals. On a shared host one core is often slowed by another tenant for a whole pass,
+//! and the other core then waits for the slow core's last leaf. Capping a leaf at `LEAF` items let
+//! the free core take over all but the last `LEAF` of the slow core's work (n = 27 dam break,
+//! `harness bench dam-break --threads 2 --scaling`, 600 steps, 10 blocks, binaries alternated:
+//! 1.81-1.85x uncapped, 1.86-1.92x with leaves of 128; 1024, 512, 256 and 64 lay between).
 //!
-//! Measured on the n = 27 dam break (`harness bench dam-break --threads 2 --scaling`, 600 steps,
-//! 10 blocks, binaries alternated): the interleaved 1 -> 2 thread speed-up was 1.81-1.85x
-//! uncapped and 1.86-1.92x with leaves of 128 in one set of runs, 1.80-1.91x and 1.84-1.89x in
-//! another; leaves of 1024, 512, 256 and 64 lay between. The 1-thread step time is unchanged.
+//! But at the end of every rayon loop the thread that runs out of leaves waits in `join`, and
+//! rayon puts it to sleep after 10-20 µs; on these VMs it runs again some 40 µs after the wake-up.
+//! So the step's loops run on [`for_each_chunk`] instead: contiguous shares claimed in chunks of at
+//! most `LEAF` that shrink to [`MIN_CHUNK`] as a share runs out, taken over from the back by a
+//! thread that is done, and a first thread that polls for the others instead of sleeping.
+//!
+//! Which thread runs an item changes from run to run, never how: every such loop writes each
+//! item's own result, so the bits do not depend on it.
 
 use rayon::Yield;
 use std::cell::{Cell, RefCell};
@@ -20,7 +24,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-/// The largest leaf, in particles, of a loop over particles that sums over neighbours.
+/// The largest chunk, in items, that [`for_each_chunk`] hands out.
 pub const LEAF: usize = 128;
 
 /// How long a kept-warm worker polls for jobs without finding one before it returns to rayon
