@@ -3,6 +3,7 @@
 //! (physics.md 2.1). Lists are compressed rows, each particle's neighbours in ascending index
 //! order, so every sum over them runs in a fixed order whatever the thread count.
 
+use crate::model::parallel;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -171,43 +172,51 @@ impl PairList {
         // a chunk's indices are sized from the last build's entries per query, so rarely regrow
         let rows = self.offsets.len().saturating_sub(1).max(1);
         let per_query = self.idx.len().div_ceil(rows) + 4;
-        // each chunk of queries fills its own (row lengths, indices); the chunks are then
-        // concatenated in order, so the lists do not depend on the thread count
-        let chunks: Vec<(Vec<u32>, Vec<u32>)> = queries
-            .par_chunks(CHUNK)
-            .enumerate()
-            // one job per chunk: see model::parallel
-            .with_max_len(1)
-            .map(|(c, qs)| {
-                let mut lens = Vec::with_capacity(qs.len());
-                let mut idx = Vec::with_capacity(qs.len() * per_query);
-                let mut buf = Vec::new();
-                for (k, q) in qs.iter().enumerate() {
-                    let i = c * CHUNK + k;
-                    grid.neighbours_of(*q, radius, &mut buf);
-                    let before = idx.len();
-                    idx.extend(buf.iter().copied().filter(|&j| keep(i, j as usize)));
-                    lens.push((idx.len() - before) as u32);
-                }
-                (lens, idx)
-            })
-            .collect();
-        let total = chunks.iter().map(|c| c.1.len()).sum();
-        let PairList { offsets, idx } = self;
-        offsets.clear();
-        idx.clear();
-        offsets.reserve(queries.len() + 1);
-        idx.reserve(total);
-        offsets.push(0u32);
-        for (lens, part) in chunks {
-            let base = idx.len() as u32;
-            let mut acc = base;
-            for l in lens {
-                acc += l;
-                offsets.push(acc);
+        // each chunk of queries fills its own (row lengths, indices), one chunk a job; the
+        // chunks are then copied into place in order, so the lists do not depend on the thread
+        // count
+        let mut chunks = vec![(Vec::new(), Vec::new()); queries.len().div_ceil(CHUNK)];
+        parallel::for_each_job(&mut chunks, |c, (lens, idx): &mut (Vec<u32>, Vec<u32>)| {
+            let qs = &queries[c * CHUNK..((c + 1) * CHUNK).min(queries.len())];
+            lens.reserve(qs.len());
+            idx.reserve(qs.len() * per_query);
+            let mut buf = Vec::new();
+            for (k, q) in qs.iter().enumerate() {
+                let i = c * CHUNK + k;
+                grid.neighbours_of(*q, radius, &mut buf);
+                let before = idx.len();
+                idx.extend(buf.iter().copied().filter(|&j| keep(i, j as usize)));
+                lens.push((idx.len() - before) as u32);
             }
-            idx.extend_from_slice(&part);
+        });
+        // where each chunk's indices start
+        let mut base = Vec::with_capacity(chunks.len());
+        let mut total = 0usize;
+        for (_, part) in &chunks {
+            base.push(total as u32);
+            total += part.len();
         }
+        let PairList { offsets, idx } = self;
+        // the storage keeps its length from the last build: only growth is filled
+        offsets.resize(queries.len() + 1, 0);
+        idx.resize(total, 0);
+        offsets[0] = 0;
+        let mut pieces = Vec::with_capacity(chunks.len());
+        let mut rest = &mut idx[..];
+        for ((_, part), rows) in chunks.iter().zip(offsets[1..].chunks_mut(CHUNK)) {
+            let (here, after) = rest.split_at_mut(part.len());
+            pieces.push((here, rows));
+            rest = after;
+        }
+        parallel::for_each_job(&mut pieces, |c, (here, rows)| {
+            let (lens, part) = &chunks[c];
+            here.copy_from_slice(part);
+            let mut acc = base[c];
+            for (o, l) in rows.iter_mut().zip(lens) {
+                acc += l;
+                *o = acc;
+            }
+        });
     }
 
     /// Lists built block by block: queries of `blocks[b].0` are searched against the points of

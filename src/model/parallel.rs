@@ -158,14 +158,32 @@ pub fn for_each_index(n: usize, body: impl Fn(usize) + Sync) {
 
 /// As [`for_each_index`], with `body` called once per claimed chunk of indices.
 pub fn for_each_chunk(n: usize, body: impl Fn(std::ops::Range<usize>) + Sync) {
+    chunk_loop(n, MIN_CHUNK, LEAF, body);
+}
+
+/// `body(i, &mut a[i])` for every i, each item a chunk of its own: for loops of few items that
+/// are each a large piece of work (a neighbour-list build's chunks of queries).
+pub fn for_each_job<A: Send>(a: &mut [A], body: impl Fn(usize, &mut A) + Sync) {
+    let da = Disjoint::new(a);
+    // SAFETY: chunk_loop hands out disjoint ranges
+    chunk_loop(da.len, 1, 1, |r| {
+        let start = r.start;
+        for (k, a) in unsafe { da.chunk(r) }.iter_mut().enumerate() {
+            body(start + k, a);
+        }
+    });
+}
+
+/// [`for_each_chunk`] with chunks of `min..=max` items (a share's last may be shorter).
+fn chunk_loop(n: usize, min: usize, max: usize, body: impl Fn(std::ops::Range<usize>) + Sync) {
     let threads = rayon::current_num_threads();
-    if threads <= 1 || n <= MIN_CHUNK {
+    if threads <= 1 || n <= min {
         if n > 0 {
             body(0..n);
         }
         return;
     }
-    let shares = Shares::new(n, threads);
+    let shares = Shares::new(n, threads, min, max);
     let work = |me: usize| {
         while let Some(r) = shares.claim(me) {
             body(r);
@@ -205,13 +223,16 @@ struct Shares {
     left: [AtomicU64; MAX_SHARES],
     /// How many of `left` are in use.
     shares: usize,
+    /// The chunk sizes, in items.
+    min: usize,
+    max: usize,
     /// Helpers that have begun claiming, and those that have stopped.
     started: AtomicUsize,
     finished: AtomicUsize,
 }
 
 impl Shares {
-    fn new(n: usize, threads: usize) -> Self {
+    fn new(n: usize, threads: usize, min: usize, max: usize) -> Self {
         assert!(n < u32::MAX as usize, "a loop of fewer than 2^32 items");
         let shares = threads.min(MAX_SHARES);
         let left = std::array::from_fn(|t| {
@@ -225,14 +246,16 @@ impl Shares {
         Shares {
             left,
             shares,
+            min,
+            max,
             started: AtomicUsize::new(0),
             finished: AtomicUsize::new(0),
         }
     }
 
     /// The next chunk for worker `me`: from the front of its own share, else from the back of
-    /// the share with most left. A chunk is half of what is left of the share, between
-    /// [`MIN_CHUNK`] and [`LEAF`] items.
+    /// the share with most left. A chunk is half of what is left of the share, between `min` and
+    /// `max` items.
     fn claim(&self, me: usize) -> Option<std::ops::Range<usize>> {
         if me < self.shares
             && let Some(r) = self.take(me, true)
@@ -264,7 +287,7 @@ impl Shares {
             if lo >= hi {
                 return None;
             }
-            let size = ((hi - lo) / 2).clamp(MIN_CHUNK, LEAF).min(hi - lo);
+            let size = ((hi - lo) / 2).clamp(self.min, self.max).min(hi - lo);
             let (r, next) = if front {
                 (lo..lo + size, (lo + size, hi))
             } else {
@@ -543,6 +566,10 @@ mod tests {
                 }
             });
             assert!((0..n).all(|i| c[i] == i as f64));
+            // one job an item
+            let mut jobs = vec![0usize; 37];
+            for_each_job(&mut jobs, |i, j| *j += i * i);
+            assert!((0..37).all(|i| jobs[i] == i * i));
         });
     }
 
