@@ -220,7 +220,7 @@ const MAX_SHARES: usize = 16;
 /// The shared state of one [`for_each_chunk`]: what is left of each worker's share, as
 /// `lo << 32 | hi`, claimed from the front by its owner and from the back by the others.
 struct Shares {
-    left: [AtomicU64; MAX_SHARES],
+    left: [Padded; MAX_SHARES],
     /// How many of `left` are in use.
     shares: usize,
     /// The chunk sizes, in items.
@@ -241,7 +241,7 @@ impl Shares {
             } else {
                 (0, 0)
             };
-            AtomicU64::new(((lo as u64) << 32) | hi as u64)
+            Padded(AtomicU64::new(((lo as u64) << 32) | hi as u64))
         });
         Shares {
             left,
@@ -314,6 +314,18 @@ impl Shares {
                 std::hint::spin_loop();
             }
         }
+    }
+}
+
+/// One share's counter on cache lines of its own: an owner's claims then do not take the line
+/// from the other owners' cores (128 bytes, as the adjacent-line prefetcher pairs lines).
+#[repr(align(128))]
+struct Padded(AtomicU64);
+
+impl std::ops::Deref for Padded {
+    type Target = AtomicU64;
+    fn deref(&self) -> &AtomicU64 {
+        &self.0
     }
 }
 
