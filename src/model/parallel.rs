@@ -112,27 +112,36 @@ fn poll_for_jobs() {
             }
             Some(Yield::Idle) => {
                 idle_rounds += 1;
-                // let the OS run anything else that is waiting, now and then
-                if idle_rounds.is_multiple_of(64) {
-                    if last_job.elapsed() > SPIN_LIMIT {
-                        return;
-                    }
-                    std::thread::yield_now();
-                } else {
-                    std::hint::spin_loop();
+                if idle_rounds.is_multiple_of(YIELD_EVERY) && last_job.elapsed() > SPIN_LIMIT {
+                    return;
                 }
+                pause(idle_rounds);
             }
             None => return,
         }
     }
 }
 
-/// The smallest chunk [`for_each_index`] hands out: the last chunks of a loop shrink to this, so
+/// A polling thread gives its core to the OS every this many rounds.
+const YIELD_EVERY: u32 = 64;
+
+/// One round of polling: a spin-loop hint, or every [`YIELD_EVERY`] rounds a `sched_yield`, so that
+/// anything else waiting for the core (another run's thread, the thread being waited for) runs.
+fn pause(round: u32) {
+    if round.is_multiple_of(YIELD_EVERY) {
+        std::thread::yield_now();
+    } else {
+        std::hint::spin_loop();
+    }
+}
+
+/// The smallest chunk [`for_each_chunk`] hands out: the last chunks of a loop shrink to this, so
 /// the thread that finishes first waits for at most this many of the other's items.
 pub const MIN_CHUNK: usize = 16;
 
-/// Runs `body(i)` for every i in 0..n on all workers of the current pool and returns when all
-/// have run. Each worker owns one contiguous share of 0..n and runs it front to back in chunks;
+/// Runs `body(range)` over chunks that cover 0..n, on all workers of the current pool, and returns
+/// when all have run. Each worker owns one contiguous share of 0..n and runs it front to back in
+/// chunks;
 /// a worker done with its own share takes chunks from the back of the share with most left.
 ///
 /// Why not a rayon `for_each`: at the end of a rayon loop the thread that runs out of leaves waits
@@ -152,11 +161,6 @@ pub const MIN_CHUNK: usize = 16;
 ///
 /// `body` must be safe to call for any index from any thread; which thread runs an index changes
 /// from run to run. Loops whose items write only their own results therefore keep their bits.
-pub fn for_each_index(n: usize, body: impl Fn(usize) + Sync) {
-    for_each_chunk(n, |r| r.for_each(&body));
-}
-
-/// As [`for_each_index`], with `body` called once per claimed chunk of indices.
 pub fn for_each_chunk(n: usize, body: impl Fn(std::ops::Range<usize>) + Sync) {
     chunk_loop(n, MIN_CHUNK, LEAF, body);
 }
@@ -308,11 +312,7 @@ impl Shares {
         let mut rounds = 0u32;
         while self.started.load(Ordering::Acquire) != self.finished.load(Ordering::Acquire) {
             rounds += 1;
-            if rounds.is_multiple_of(64) {
-                std::thread::yield_now();
-            } else {
-                std::hint::spin_loop();
-            }
+            pause(rounds);
         }
     }
 }
@@ -412,7 +412,7 @@ pub fn chunks_mut3<A: Send, B: Send, C: Send>(
     });
 }
 
-/// `body(i, &mut a[i])` for every i, as [`for_each_index`].
+/// `body(i, &mut a[i])` for every i, as [`for_each_chunk`].
 pub fn for_each_mut<A: Send>(a: &mut [A], body: impl Fn(usize, &mut A) + Sync) {
     chunks_mut(a, |s, a| {
         for (k, a) in a.iter_mut().enumerate() {
@@ -421,7 +421,7 @@ pub fn for_each_mut<A: Send>(a: &mut [A], body: impl Fn(usize, &mut A) + Sync) {
     });
 }
 
-/// `body(i, &mut a[i], &mut b[i])` for every i, as [`for_each_index`].
+/// `body(i, &mut a[i], &mut b[i])` for every i, as [`for_each_chunk`].
 pub fn for_each_mut2<A: Send, B: Send>(
     a: &mut [A],
     b: &mut [B],
@@ -434,7 +434,7 @@ pub fn for_each_mut2<A: Send, B: Send>(
     });
 }
 
-/// `body(i, &mut a[i], &mut b[i], &mut c[i])` for every i, as [`for_each_index`].
+/// `body(i, &mut a[i], &mut b[i], &mut c[i])` for every i, as [`for_each_chunk`].
 pub fn for_each_mut3<A: Send, B: Send, C: Send>(
     a: &mut [A],
     b: &mut [B],
@@ -614,7 +614,7 @@ mod tests {
     fn a_panic_in_the_chunk_loop_reaches_the_caller() {
         let r = std::panic::catch_unwind(|| {
             pool(2).install(|| {
-                for_each_index(10_000, |i| assert!(i != 7777, "item 7777"));
+                for_each_chunk(10_000, |r| assert!(!r.contains(&7777), "item 7777"));
             })
         });
         assert!(r.is_err());
@@ -629,7 +629,7 @@ mod tests {
             .iter()
             .fold(0.0, |m, &x| crate::model::verlet::nan_max(m, x));
         let m = MaxNonNegative::new();
-        pool(2).install(|| for_each_index(v.len(), |i| m.fold(v[i])));
+        pool(2).install(|| for_each_chunk(v.len(), |r| r.for_each(|i| m.fold(v[i]))));
         assert_eq!(m.get().to_bits(), serial.to_bits());
         assert_eq!(MaxNonNegative::new().get().to_bits(), 0.0f64.to_bits());
         let m = MaxNonNegative::new();
