@@ -8,6 +8,7 @@
 //! half the skin since the last build, or the smoothing length grew into the skin.
 
 use crate::model::neighbours::PairList;
+use crate::model::parallel::{self, MaxNonNegative};
 use crate::model::state::{CellRange, State};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -209,8 +210,8 @@ impl Neighbourhood {
                 fw_owner.clear();
             }
         };
-        // the lists side by side: each build's serial parts (its cell grid, the concatenation
-        // of its chunks, the transpose) then overlap another's parallel search
+        // the lists side by side: each build's serial parts (its cell grid's counting sort, the
+        // fluid-wall transpose) then overlap another's parallel search
         rayon::join(fluid_fluid, || rayon::join(wall_wall, fluid_wall));
         self.x_fluid_ref.clone_from(&s.fluid.x);
         self.x_wall_ref.clone_from(&s.wall.x);
@@ -219,15 +220,16 @@ impl Neighbourhood {
     }
 }
 
-/// max |now_i - then_i| [m], NaN if any difference is not finite. A maximum is exact whatever
-/// the split, so the reduction may run in parallel.
+/// max |now_i - then_i| [m] over the shorter of the two, NaN if any difference is not finite.
+/// A maximum is exact whatever the split, so each chunk's is folded in as the drift folds its
+/// own (`integrator::kick_drift`).
 pub(crate) fn max_displacement(now: &[DVec3], then: &[DVec3]) -> f64 {
-    now.par_iter()
-        .zip(then.par_iter())
-        .with_min_len(4096)
-        .map(|(a, b)| (*a - *b).length_squared())
-        .reduce(|| 0.0, nan_max)
-        .sqrt()
+    let d2 = MaxNonNegative::new();
+    parallel::for_each_chunk(now.len().min(then.len()), |r| {
+        let m = r.fold(0.0, |m, i| nan_max(m, (now[i] - then[i]).length_squared()));
+        d2.fold(m);
+    });
+    d2.get().sqrt()
 }
 
 /// The larger of two numbers, NaN if either is (f64::max would drop the NaN).
