@@ -290,6 +290,13 @@ fn a_killed_run_leaves_no_complete_looking_file_and_is_redone() {
     assert_eq!(rec["status"], "done");
     assert!(!run_dir.join("running.json").exists());
     assert_schema(&run_dir.join("series.parquet"), SERIES);
+    // the killed attempt's staging folder is cleared, and the finished one's is gone
+    let left: Vec<String> = std::fs::read_dir(out.join("tiny"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.starts_with(".run_id="))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }
 
 #[test]

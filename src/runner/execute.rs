@@ -1,6 +1,8 @@
-//! One run of a plan: simulate, then publish its records. Files appear under their final names
-//! only when complete and `run.json` (whose `status` says the run is over) is written last, so a
-//! run killed at any moment leaves nothing a reader could mistake for a finished one.
+//! One run of a plan: simulate, then publish its records. While it runs, the run's folder holds
+//! only `running.json`; the records (the tables, then `run.json`, whose `status` says the run is
+//! over) are written into a staging folder beside it, which then replaces the run's folder in one
+//! rename (`record::publish_dir`). A run killed at any moment leaves nothing a reader could
+//! mistake for a finished one, and no table of an unfinished run.
 
 use crate::manifest::{FrameField, FrameTime, RunSpec};
 use crate::model::drying::StateOutcome;
@@ -67,9 +69,10 @@ pub fn run_dir(ctx: &Context, spec: &RunSpec) -> PathBuf {
 /// Runs `spec` on its own pool of `ctx.threads` threads and writes its records.
 pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     let dir = run_dir(ctx, spec);
+    let staged = record::staging_dir(ctx.out, ctx.experiment, &spec.id);
     let started_at = provenance::now_rfc3339();
     let clock = Instant::now();
-    if let Err(e) = prepare(&dir, &started_at) {
+    if let Err(e) = prepare(ctx, spec, &dir, &staged, &started_at) {
         return failed(format!("cannot prepare {}: {e}", dir.display()));
     }
     let tids = Arc::new(Mutex::new(Vec::new()));
@@ -88,7 +91,7 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     };
     let metadata = metadata(ctx, spec);
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        pool.install(|| simulate_and_record(spec, &dir, &metadata, progress))
+        pool.install(|| simulate_and_record(spec, &staged, &metadata, progress))
     }));
     let cpu: f64 = tids
         .lock()
@@ -140,26 +143,40 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         "status": exec.status.name(),
         "reason": exec.reason,
     });
-    if let Err(e) = record::publish_json(&dir.join("run.json"), &record) {
+    if let Err(e) = record::publish_json(&staged.join("run.json"), &record) {
+        let _ = std::fs::remove_dir_all(&staged);
         return failed(format!("cannot write run.json: {e}"));
     }
-    let _ = std::fs::remove_file(dir.join(RUNNING));
+    // the in-progress folder (running.json) goes with the swap
+    if let Err(e) = record::publish_dir(&staged, &dir) {
+        let _ = std::fs::remove_dir_all(&staged);
+        return failed(format!("cannot publish {}: {e}", dir.display()));
+    }
     exec
 }
 
-/// Marker of a run in progress (removed when run.json is written).
+/// Marker of a run in progress: the only file of the run's folder until its records replace it.
 pub const RUNNING: &str = "running.json";
 
-/// Clears what an interrupted attempt left and marks the run as running.
-fn prepare(dir: &Path, started_at: &str) -> std::io::Result<()> {
+/// Clears what an interrupted attempt left (its folder and its staging), marks the run as
+/// running, and makes the empty staging folder.
+fn prepare(
+    ctx: &Context,
+    spec: &RunSpec,
+    dir: &Path,
+    staged: &Path,
+    started_at: &str,
+) -> std::io::Result<()> {
     if dir.exists() {
         std::fs::remove_dir_all(dir)?;
     }
+    record::clear_staging(ctx.out, ctx.experiment, &spec.id)?;
     std::fs::create_dir_all(dir)?;
     record::publish_json(
         &dir.join(RUNNING),
         &json!({ "pid": std::process::id(), "host": provenance::host(), "started_at": started_at }),
-    )
+    )?;
+    std::fs::create_dir_all(staged)
 }
 
 fn failed(reason: String) -> Execution {
