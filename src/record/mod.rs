@@ -104,12 +104,11 @@ pub fn publish_dir(staged: &Path, dir: &Path) -> std::io::Result<Swap> {
             let _ = std::fs::remove_dir_all(staged);
             Swap::Exchanged
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound && staged.exists() => {
-            // nothing to exchange with
-            std::fs::rename(staged, dir)?;
-            Swap::Renamed
-        }
-        Err(e) if exchange_unsupported(&e) => {
+        // no exchange on this file system, or no old folder to exchange with
+        Err(e)
+            if exchange_unsupported(&e)
+                || (e.kind() == std::io::ErrorKind::NotFound && staged.exists()) =>
+        {
             rename_over(staged, dir)?;
             Swap::Renamed
         }
@@ -121,7 +120,7 @@ pub fn publish_dir(staged: &Path, dir: &Path) -> std::io::Result<Swap> {
     Ok(swap)
 }
 
-/// The fallback of `publish_dir`: the old folder renamed away, the new one renamed in.
+/// The fallback of `publish_dir`: the old folder (if any) renamed away, the new one renamed in.
 fn rename_over(staged: &Path, dir: &Path) -> std::io::Result<()> {
     let old = PathBuf::from(format!("{}.old", staged.display()));
     match std::fs::rename(dir, &old) {
