@@ -141,8 +141,7 @@ pub const MIN_CHUNK: usize = 16;
 
 /// Runs `body(range)` over chunks that cover 0..n, on all workers of the current pool, and returns
 /// when all have run. Each worker owns one contiguous share of 0..n and runs it front to back in
-/// chunks;
-/// a worker done with its own share takes chunks from the back of the share with most left.
+/// chunks; a worker done with its own share takes chunks from the back of the share with most left.
 ///
 /// Why not a rayon `for_each`: at the end of a rayon loop the thread that runs out of leaves waits
 /// in `join` for the other's last leaf, and rayon puts a waiting thread to sleep after 10-20 µs;
