@@ -4,6 +4,7 @@
 
 use crate::model::kernel::Kernel;
 use crate::model::params::Params;
+use crate::model::profile::Profile;
 use crate::model::system::System;
 use crate::scene;
 use crate::scene::dam_break::DamBreak;
@@ -30,19 +31,57 @@ fn profile_json(sys: &System, steps: usize) -> serde_json::Value {
     }
 }
 
-/// Steps `steps` times, appending each step's wall time [s] to `each`.
-fn timed_steps(sys: &mut System, steps: usize, each: &mut Vec<f64>) {
+/// Steps `steps` times, appending each step's wall time [s] to `each`, and with `phases`, each
+/// step's own phase times (the system profiled afresh every step).
+fn timed_steps(
+    sys: &mut System,
+    steps: usize,
+    each: &mut Vec<f64>,
+    mut phases: Option<&mut Vec<Phases>>,
+) {
     for _ in 0..steps {
+        if phases.is_some() {
+            sys.profile = Some(Profile::default());
+        }
         let t = Instant::now();
         sys.step();
         each.push(t.elapsed().as_secs_f64());
+        if let (Some(all), Some(p)) = (phases.as_deref_mut(), &sys.profile) {
+            all.push(p.phases.clone());
+        }
     }
+}
+
+/// One step's (phase, seconds), as [`Profile::phases`].
+type Phases = Vec<(&'static str, f64)>;
+
+/// Per phase, in the order phases first ran: the median over steps of its time [s], a step
+/// in which it did not run counting as 0 (so a list rebuild every few dozen steps has median 0,
+/// as it has no weight in the median step time).
+fn phase_medians(steps: &[Phases]) -> Vec<(&'static str, f64)> {
+    let mut names: Vec<&'static str> = Vec::new();
+    for (name, _) in steps.iter().flatten() {
+        if !names.contains(name) {
+            names.push(name);
+        }
+    }
+    names
+        .into_iter()
+        .map(|name| {
+            let mut t: Vec<f64> = steps
+                .iter()
+                .map(|s| s.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, t)| *t))
+                .collect();
+            t.sort_by(f64::total_cmp);
+            (name, t[t.len() / 2])
+        })
+        .collect()
 }
 
 fn time_steps(sys: &mut System, steps: usize) -> Timing {
     let mut each = Vec::with_capacity(steps);
     let start = Instant::now();
-    timed_steps(sys, steps, &mut each);
+    timed_steps(sys, steps, &mut each, None);
     let total = start.elapsed().as_secs_f64();
     each.sort_by(f64::total_cmp);
     Timing {
@@ -192,12 +231,14 @@ pub fn bench_dam_break(
 /// Separate runs of 1 and 2 threads seconds apart see different load, and a 2-thread step
 /// waits for the slower of two cores, so their ratio is biased low on a busy host.
 /// The speed-up is the ratio of the two median step times; beside it the median, least and
-/// largest over the block pairs of the ratio of their medians.
+/// largest over the block pairs of the ratio of their medians. With `profile`, also each phase's
+/// median time a step on either pool and their ratio (where the speed-up is lost).
 pub fn thread_scaling(
     sys: &mut System,
     threads: usize,
     steps: usize,
     blocks: usize,
+    profile: bool,
 ) -> Result<serde_json::Value, Vec<String>> {
     let pool = |n: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -213,13 +254,14 @@ pub fn thread_scaling(
         v[v.len() / 2]
     };
     let (mut all_one, mut all_many, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    let mut phases = [Vec::new(), Vec::new()];
     for b in 0..blocks {
         let mut times = [Vec::new(), Vec::new()];
         let order = if b % 2 == 0 { [0, 1] } else { [1, 0] };
         for k in order {
             let p = if k == 0 { &one } else { &many };
-            let t = &mut times[k];
-            p.install(|| timed_steps(sys, per_block, t));
+            let (t, ph) = (&mut times[k], profile.then_some(&mut phases[k]));
+            p.install(|| timed_steps(sys, per_block, t, ph));
         }
         all_one.extend_from_slice(&times[0]);
         all_many.extend_from_slice(&times[1]);
@@ -230,6 +272,23 @@ pub fn thread_scaling(
     let least = ratios.iter().copied().fold(f64::INFINITY, f64::min);
     let largest = ratios.iter().copied().fold(0.0, f64::max);
     let block_median = median(&mut ratios);
+    sys.profile = None;
+    let profile = profile.then(|| {
+        let (p1, pn) = (phase_medians(&phases[0]), phase_medians(&phases[1]));
+        let phase = |(name, t1): (&str, f64)| {
+            let tn = pn.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, t)| *t);
+            let ratio = if tn > 0.0 {
+                json!(t1 / tn)
+            } else {
+                json!(null)
+            };
+            (
+                name.to_string(),
+                json!({"ms_1_thread": t1 * 1e3, "ms_threads": tn * 1e3, "speedup": ratio}),
+            )
+        };
+        serde_json::Value::Object(p1.into_iter().map(phase).collect())
+    });
     Ok(json!({
         "threads": threads,
         "blocks": blocks,
@@ -242,5 +301,43 @@ pub fn thread_scaling(
         "speedup_block_median": block_median,
         "speedup_block_least": least,
         "speedup_block_largest": largest,
+        "profile_median_ms_per_step": profile,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phase_medians_count_a_phase_missing_from_a_step_as_zero() {
+        let steps: Vec<Phases> = vec![
+            vec![("density", 3.0), ("forces", 5.0)],
+            vec![("density", 1.0), ("rebuild", 9.0), ("forces", 4.0)],
+            vec![("density", 2.0), ("forces", 6.0)],
+        ];
+        // first-run order; the rebuild ran in one step of three, so its median is 0
+        assert_eq!(
+            phase_medians(&steps),
+            vec![("density", 2.0), ("forces", 5.0), ("rebuild", 0.0)]
+        );
+    }
+
+    #[test]
+    fn a_profiled_scaling_run_times_every_phase_on_both_pools() {
+        let mut sys = dam_break_system(6, 0);
+        let v = thread_scaling(&mut sys, 2, 8, 2, true).expect("pools start");
+        let phases = v["profile_median_ms_per_step"]
+            .as_object()
+            .expect("a profile with --profile");
+        for phase in ["density and pressure", "sph_pressure_viscosity"] {
+            let p = &phases[phase];
+            assert!(p["ms_1_thread"].as_f64().unwrap() > 0.0, "{phase}: {p}");
+            assert!(p["ms_threads"].as_f64().unwrap() > 0.0, "{phase}: {p}");
+        }
+        // the profile is the measurement's own: the system is left unprofiled
+        assert!(sys.profile.is_none());
+        let v = thread_scaling(&mut sys, 2, 4, 2, false).expect("pools start");
+        assert!(v["profile_median_ms_per_step"].is_null());
+    }
 }

@@ -248,7 +248,9 @@ pub struct BenchArgs {
     /// the placement; 10 for dam-break, as the peers].
     #[arg(long)]
     pub warmup: Option<usize>,
-    /// Also time every phase of the timed steps (ms per step per phase, in `profile_ms_per_step`).
+    /// Also time every phase of the timed steps (ms per step per phase, in `profile_ms_per_step`;
+    /// with --scaling, each phase's median ms a step on either pool and their ratio, in
+    /// `profile_median_ms_per_step`).
     #[arg(long)]
     pub profile: bool,
     /// cell: how many cells (1, or the 2- or 4-cell aggregate with its pectin springs and

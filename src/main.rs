@@ -474,8 +474,13 @@ fn main() -> ExitCode {
                     BenchScene::DamBreak => Ok(bench::dam_break_system(args.n as usize, warmup)),
                 })
                 .and_then(|mut sys| {
-                    let mut v =
-                        bench::thread_scaling(&mut sys, threads, args.steps, args.blocks as usize)?;
+                    let mut v = bench::thread_scaling(
+                        &mut sys,
+                        threads,
+                        args.steps,
+                        args.blocks as usize,
+                        args.profile,
+                    )?;
                     v["scene"] = serde_json::json!(match args.scene {
                         BenchScene::Cell => "cell",
                         BenchScene::DamBreak => "dam-break",
