@@ -78,6 +78,9 @@ for cells in 1 4; do
   "$H" bench cell --cells $cells --steps 1000 --blocks 10 --warmup 4000 --threads 2 --scaling --summary json \
     > "$OUT/interleaved_cell_c${cells}_t2.json"
 done
+# once more with every phase timed: where the speed-up is lost (not the target's estimator)
+"$H" bench dam-break --n "$N" --steps 600 --blocks 10 --threads 2 --scaling --profile --summary json \
+  > "$OUT/phases_dam_n${N}_t2.json"
 
 echo "== cellsph dam break at three sizes"
 for rep in $(seq 1 "$REPEATS"); do

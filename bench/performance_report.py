@@ -124,6 +124,31 @@ if inter:
             d['ms_per_step_median_threads'], d['speedup']))
     print()
 
+phases = load('phases_dam_n*_t*.json')
+for _, d in phases.items():
+    prof = d.get('profile_median_ms_per_step') or {}
+    print('**Where the dam break\'s speed-up goes** (`harness bench dam-break --scaling --profile`, '
+          'one more interleaved run with every phase of every step timed): each phase\'s median '
+          'time a step on the 1-thread and the 2-thread pool. A phase that did not run in a step '
+          'counts 0 there, so the list rebuilds (every few dozen steps) have median 0, as they '
+          'have no weight in the median step. Each phase\'s times have a tail to the right (steps '
+          'slowed by other tenants), so the sum of the phase medians is below the median step.\n')
+    print('| phase | ms 1 thread | ms 2 threads | speed-up |')
+    print('|---|---:|---:|---:|')
+    rows = sorted(prof.items(), key=lambda kv: -kv[1]['ms_1_thread'])
+    for name, p in rows:
+        if p['ms_1_thread'] > 0:
+            print('| %s | %.3f | %.3f | %s |' % (
+                name, p['ms_1_thread'], p['ms_threads'],
+                '-' if p['speedup'] is None else '%.2fx' % p['speedup']))
+    s1 = sum(p['ms_1_thread'] for p in prof.values())
+    s2 = sum(p['ms_threads'] for p in prof.values())
+    if s2 > 0:
+        print('| sum of the phase medians | %.3f | %.3f | %.2fx |' % (s1, s2, s1 / s2))
+    print('| median step | %.3f | %.3f | %.2fx |' % (
+        d['ms_per_step_median_1_thread'], d['ms_per_step_median_threads'], d['speedup']))
+    print()
+
 scale = load('scale_n*_t*_r*.json')
 if scale:
     print('## Cost against particle count (cellsph dam break)\n')
