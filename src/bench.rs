@@ -52,6 +52,12 @@ fn timed_steps(
     }
 }
 
+/// The upper median of `v` (sorted in place); 0 for none.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
 /// One step's (phase, seconds), as [`Profile::phases`].
 type Phases = Vec<(&'static str, f64)>;
 
@@ -72,8 +78,7 @@ fn phase_medians(steps: &[Phases]) -> Vec<(&'static str, f64)> {
                 .iter()
                 .map(|s| s.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, t)| *t))
                 .collect();
-            t.sort_by(f64::total_cmp);
-            (name, t[t.len() / 2])
+            (name, median(&mut t))
         })
         .collect()
 }
@@ -83,10 +88,9 @@ fn time_steps(sys: &mut System, steps: usize) -> Timing {
     let start = Instant::now();
     timed_steps(sys, steps, &mut each, None);
     let total = start.elapsed().as_secs_f64();
-    each.sort_by(f64::total_cmp);
     Timing {
         mean: total / steps.max(1) as f64,
-        median: each.get(each.len() / 2).copied().unwrap_or(0.0),
+        median: median(&mut each),
         total,
     }
 }
@@ -249,10 +253,6 @@ pub fn thread_scaling(
     let (one, many) = (pool(1)?, pool(threads)?);
     let blocks = blocks.max(1);
     let per_block = (steps / blocks).max(1);
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
     let (mut all_one, mut all_many, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     let mut phases = [Vec::new(), Vec::new()];
     for b in 0..blocks {
