@@ -251,6 +251,8 @@ pub fn thread_scaling(
             .map_err(|e| vec![format!("cannot start {n} threads: {e}")])
     };
     let (one, many) = (pool(1)?, pool(threads)?);
+    // the profile is the measurement's own: the caller's (if any) is set aside and put back
+    let callers_profile = sys.profile.take();
     let blocks = blocks.max(1);
     let per_block = (steps / blocks).max(1);
     let (mut all_one, mut all_many, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
@@ -272,7 +274,7 @@ pub fn thread_scaling(
     let least = ratios.iter().copied().fold(f64::INFINITY, f64::min);
     let largest = ratios.iter().copied().fold(0.0, f64::max);
     let block_median = median(&mut ratios);
-    sys.profile = None;
+    sys.profile = callers_profile;
     let profile = profile.then(|| {
         let (p1, pn) = (phase_medians(&phases[0]), phase_medians(&phases[1]));
         let phase = |(name, t1): (&str, f64)| {
