@@ -191,7 +191,7 @@ fn fused_wall_fluid_lj_pass_equals_the_two_terms_and_is_conservative() {
 
 #[test]
 fn lj_pair_force_has_the_published_magnitudes() {
-    // physics.md 2.5: f0 = 5e-12 N m, r0 = 4 um, (12,6): F(0.9 r0) = 2.3e-6 N, F(0.8 r0) = 1.7e-5 N
+    // docs/model.md 2.5: f0 = 5e-12 N m, r0 = 4 um, (12,6): F(0.9 r0) = 2.3e-6 N, F(0.8 r0) = 1.7e-5 N
     let form = LjForm {
         f0: 5e-12,
         r0: 4e-6,

@@ -205,16 +205,17 @@ fn submit_refuses_bad_flags_bad_names_and_unreadable_manifests_with_status_2() {
 }
 
 #[test]
-fn every_submit_option_is_in_the_readme() {
+fn every_submit_option_is_in_docs_cluster() {
     let help = ok(
         &harness().args(["submit", "--help"]).output().unwrap(),
         "submit --help",
     );
-    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
-    let section = readme
-        .split("## Running on a cluster")
-        .nth(1)
-        .expect("a README section Running on a cluster");
+    let section = std::fs::read_to_string(repo().join("docs/cluster.md"))
+        .expect("docs/cluster.md, the page Running on a cluster");
+    assert!(
+        section.starts_with("# Running on a cluster"),
+        "docs/cluster.md is the page Running on a cluster"
+    );
     let flags: Vec<&str> = help
         .split_whitespace()
         .filter(|w| w.starts_with("--") && w.len() > 2 && *w != "--help")
@@ -232,7 +233,7 @@ fn every_submit_option_is_in_the_readme() {
     for f in flags {
         assert!(
             section.contains(&format!("`{f}")),
-            "README's Running on a cluster lacks {f}"
+            "docs/cluster.md (Running on a cluster) lacks {f}"
         );
     }
 }

@@ -1,5 +1,5 @@
 //! The wall alone under a prescribed internal pressure settles where the spring network's
-//! equilibrium says it must (physics.md 7 item 4):
+//! equilibrium says it must (docs/model.md 7 item 4):
 //!
 //! - the virial of the network balances the load exactly: sum_b T_b r_b = 3 P V at equilibrium
 //!   (a virtual uniform dilation of the equilibrium costs no energy; bending is scale-free);

@@ -761,7 +761,7 @@ pub fn stability(out: &Outputs) -> Result<ResultTable> {
         .collect();
     Ok(ResultTable {
         title: "Stability".into(),
-        description: "Per run its status (done, unstable, budget_exceeded, failed, stopped), the monitor or budget that ended it with the step, simulated time and state (0: the inflation to fresh), dt and its ratio to each time-step limit of physics.md 2.14 (acoustic, viscous, spring, damping, mass flux) and to the smallest, the flux number S = t_acoustic / tau_flux, whether the inflation reached steady state, and how many of the run's states did. The damping ratio is not a limit when the damping is integrated exactly (the default), so it is left out of the smallest.".into(),
+        description: "Per run its status (done, unstable, budget_exceeded, failed, stopped), the monitor or budget that ended it with the step, simulated time and state (0: the inflation to fresh), dt and its ratio to each time-step limit of docs/model.md 2.14 (acoustic, viscous, spring, damping, mass flux) and to the smallest, the flux number S = t_acoustic / tau_flux, whether the inflation reached steady state, and how many of the run's states did. The damping ratio is not a limit when the damping is integrated exactly (the default), so it is left out of the smallest.".into(),
         header: ["run_id", "label", "status", "monitor", "step", "t (s)", "state", "dt (s)", "dt/acoustic", "dt/viscous", "dt/spring", "dt/damping", "dt/mass flux", "dt/smallest", "S", "steady", "states steady", "reason"].map(String::from).to_vec(),
         rows,
     })
@@ -837,7 +837,7 @@ pub fn paper(
         if matches.is_empty() {
             continue;
         }
-        // Table 2 is a reading at a fixed time after the relaxation (physics.md 0.8)
+        // Table 2 is a reading at a fixed time after the relaxation (docs/model.md 0.8)
         let table2 = study == "permeability";
         let ours: Vec<String> = matches
             .iter()

@@ -1,5 +1,5 @@
 //! The per-bond multiplier xi of the rest-length contraction, l0 (1 - min(0.8, beta (1 - X/X0) xi))
-//! (physics.md 0.7). A uniform contraction leaves the wall stress-free, so it shrinks a smooth
+//! (docs/model.md 0.7). A uniform contraction leaves the wall stress-free, so it shrinks a smooth
 //! sphere and never wrinkles; a heterogeneous one folds the wall once the fluid goes slack.
 //!
 //! - correlated (default): per wall vertex, Gaussian white noise smoothed with a Gaussian kernel

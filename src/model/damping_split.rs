@@ -1,4 +1,4 @@
-//! Wall damping (seed eq. 2, F^d; physics.md 2.7) integrated exactly bond by bond instead of as a
+//! Wall damping (seed eq. 2, F^d; docs/model.md 2.7) integrated exactly bond by bond instead of as a
 //! force in the explicit kick (`damping-integration = pairwise_exact`).
 //!
 //! The damping of one bond (k, j) alone, with equal wall-particle masses m, is linear:
@@ -10,8 +10,8 @@
 //! applies it to every bond in turn, forward with tau = dt/2 and then backward with tau = dt/2
 //! (Shardlow's splitting for dissipative pair forces, symmetric so second order). Each bond update
 //! conserves momentum exactly and can only lower the kinetic energy, whatever dt is: the explicit
-//! limit dt < m / (lambda_max gamma) (physics.md 0.5 item 3, 1.8 ns for the apple cell) no longer
-//! applies, which lets the step grow to the acoustic and spring limits (physics.md 2.14: "implicit
+//! limit dt < m / (lambda_max gamma) (docs/model.md 0.5 item 3, 1.8 ns for the apple cell) no longer
+//! applies, which lets the step grow to the acoustic and spring limits (docs/model.md 2.14: "implicit
 //! or exact damping would allow 5-10 ns").
 //!
 //! gamma [N s/m], m [kg], velocities [m/s], dt [s]. Serial on purpose: the sweep is a Gauss-Seidel

@@ -1,4 +1,4 @@
-//! Derived quantities of physics.md 4.2, computed from [`Params`] (and the measured mesh edge),
+//! Derived quantities of docs/model.md 4.2, computed from [`Params`] (and the measured mesh edge),
 //! never typed in.
 
 use crate::model::params::{Params, SpringModel};
@@ -33,13 +33,13 @@ pub struct Derived {
     pub fresh_areal_strain: f64,
     /// Turgor force per wall particle P_T A / N_w [N].
     pub turgor_force_per_wall_particle_n: f64,
-    /// Hydraulic capacitance estimate C = M (1/K + 3 R0 / (4 K_2D)) [kg/Pa] (physics.md 2.11).
+    /// Hydraulic capacitance estimate C = M (1/K + 3 R0 / (4 K_2D)) [kg/Pa] (docs/model.md 2.11).
     pub capacitance_kg_per_pa: f64,
     /// Acoustic time R0 / c_s [s].
     pub acoustic_time_s: f64,
     /// Flux time constant tau = C / (rho L_p A) [s] (infinite when L_p = 0).
     pub tau_flux_s: f64,
-    /// Flux number S = t_acoustic / tau_flux [-] (physics.md 2.11).
+    /// Flux number S = t_acoustic / tau_flux [-] (docs/model.md 2.11).
     pub flux_number: f64,
 }
 
@@ -79,7 +79,7 @@ impl Derived {
     }
 }
 
-/// k_s from G and t (physics.md 2.6): A = 4Gt/sqrt 3, B = Gt, C = Et with E = 2G(1 + 1/3).
+/// k_s from G and t (docs/model.md 2.6): A = 4Gt/sqrt 3, B = Gt, C = Et with E = 2G(1 + 1/3).
 pub fn spring_constant(p: &Params) -> f64 {
     let (g, t) = (p.shear_modulus_pa, p.wall_thickness_m);
     match p.spring_model {

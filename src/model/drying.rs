@@ -1,4 +1,4 @@
-//! The drying protocol (seed sections 2.4, 3.3; physics.md 2.12, 0.6): inflation to the fresh
+//! The drying protocol (seed sections 2.4, 3.3; docs/model.md 2.12, 0.6): inflation to the fresh
 //! turgid state (inflation.rs), then each dryness state X/X0 of the list in turn, relaxed to
 //! steady state and measured cell by cell. X/X0 = M / M_fresh (the solid mass is constant), with
 //! M_fresh the inflated fluid mass (or the initial one, `fresh-mass`). Turgor P_T(X) = P_T0 X/X0
@@ -9,11 +9,11 @@
 //!   off while the cell relaxes. X/X0 is exact.
 //! - osmotic (Protocol B): pi = P_T(X) and dM/dt = rho_0 L_p A (pi - P) runs; the state is steady
 //!   when volume, radius of gyration and the pressure-vs-pi balance are; the achieved X/X0 is
-//!   recorded (physics.md 0.6 item 9: it cannot hit a target).
+//!   recorded (docs/model.md 0.6 item 9: it cannot hit a target).
 //!
 //! In both, the wall contraction follows the cell's current X/X0 (the mean over the cells of an
 //! aggregate), so it grows smoothly during the drain. Steady state: volume and radius-of-gyration
-//! drift below the tolerance over the window (physics.md 0.6 item 8; a kinetic-energy test never
+//! drift below the tolerance over the window (docs/model.md 0.6 item 8; a kinetic-energy test never
 //! passes), tested once the drain has ended and `state-min-time` has passed.
 
 use crate::model::inflation::{self, InflationConfig, Outcome, Phase, Sample, Status, Summary};

@@ -1,4 +1,4 @@
-//! Initial particle placement (physics.md 2.16): the wall as N_w Fibonacci points on the sphere,
+//! Initial particle placement (docs/model.md 2.16): the wall as N_w Fibonacci points on the sphere,
 //! triangulated by their convex hull (= spherical Delaunay), and the fluid as N_f points on
 //! concentric Fibonacci shells inside it. Both counts are exactly what is asked.
 //!
@@ -81,7 +81,7 @@ impl Mesh {
     }
 
     /// Largest circumradius over the triangles: a fluid particle in that hole is this far from
-    /// the three vertices, so the wall-fluid r_0 must exceed it (physics.md 0.5 item 1).
+    /// the three vertices, so the wall-fluid r_0 must exceed it (docs/model.md 0.5 item 1).
     pub fn max_circumradius(&self) -> f64 {
         self.triangles
             .iter()
@@ -312,7 +312,7 @@ mod tests {
 
     #[test]
     fn mean_edge_of_the_paper_mesh_is_as_measured() {
-        // physics.md 0.5 item 1: mean hull edge 6.44 um for N_w = 2067, largest circumradius 0.70 x mean
+        // docs/model.md 0.5 item 1: mean hull edge 6.44 um for N_w = 2067, largest circumradius 0.70 x mean
         let m = Mesh::fibonacci_sphere(2067, 75e-6);
         let l = m.mean_edge();
         assert!((l - 6.44e-6).abs() < 0.03e-6, "mean edge {l}");

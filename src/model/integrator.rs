@@ -1,4 +1,4 @@
-//! Kick-drift-kick leapfrog (physics.md 2.14), one step of dt for wall and fluid alike:
+//! Kick-drift-kick leapfrog (docs/model.md 2.14), one step of dt for wall and fluid alike:
 //!
 //!   v^{n+1/2} = v^n + dt/2 a^n;   x^{n+1} = x^n + dt v^{n+1/2}
 //!   mass transfer, smoothing-length update, neighbour-list check
@@ -79,7 +79,7 @@ impl System {
     }
 }
 
-/// Water across each cell's wall over dt (physics.md 2.11): protocol A's drain while it lasts,
+/// Water across each cell's wall over dt (docs/model.md 2.11): protocol A's drain while it lasts,
 /// else the osmotic law, spread uniformly over the cell's fluid particles.
 fn transfer_mass(
     flux: &mut [CellFlux],

@@ -1,4 +1,4 @@
-//! SPH kernels with support 2h (physics.md 2.1): the cubic B-spline (default; the MCE-vs-h curve
+//! SPH kernels with support 2h (docs/model.md 2.1): the cubic B-spline (default; the MCE-vs-h curve
 //! depends on it) and the Wendland C2 kernel as the alternative. Both are normalised in 3-D so
 //! that the integral of W over space is 1.
 

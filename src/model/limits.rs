@@ -1,5 +1,5 @@
-//! Time-step limits of physics.md 2.14, computed for every run before step 0, and their ratio to
-//! the step used. The binding one for the apple cell is the pairwise wall damping (physics.md 0.5
+//! Time-step limits of docs/model.md 2.14, computed for every run before step 0, and their ratio to
+//! the step used. The binding one for the apple cell is the pairwise wall damping (docs/model.md 0.5
 //! item 3): dt < m_w / (lambda_max gamma), lambda_max the largest eigenvalue of the bond-graph
 //! Laplacian of the actual mesh (computed, 9-12 on Fibonacci meshes).
 
@@ -16,9 +16,9 @@ pub struct Limits {
     /// m_w / (lambda_max gamma) [s]; not a limit (not considered for `binding`) when the damping
     /// is integrated exactly (`damping-integration = pairwise_exact`).
     pub damping_s: f64,
-    /// Gain bound of the explicit flux update, 2 M / (K rho L_p A) [s] (physics.md 0.5 item 6).
+    /// Gain bound of the explicit flux update, 2 M / (K rho L_p A) [s] (docs/model.md 0.5 item 6).
     pub mass_flux_s: f64,
-    /// 2 tau_flux [s] (physics.md 2.11).
+    /// 2 tau_flux [s] (docs/model.md 2.11).
     pub flux_relaxation_s: f64,
     /// lambda_max of the bond-graph Laplacian [-].
     pub laplacian_lambda_max: f64,

@@ -1,11 +1,11 @@
-//! Water transport through the wall (physics.md 2.11), per cell c:
+//! Water transport through the wall (docs/model.md 2.11), per cell c:
 //!
 //!   dM_c/dt = rho_0 L_p A_c (pi_c - P_c)
 //!
 //! M_c fluid mass [kg], A_c current wall area [m^2], P_c the mass-weighted mean pressure [Pa],
 //! pi_c the osmotic pressure [Pa], L_p [m/(Pa s)], rho_0 the (calibrated) EOS reference density
 //! [kg/m^3]. The change is spread uniformly over the cell's fluid particles. The explicit update
-//! is stable only for dt K rho_0 L_p A / M < 2 (physics.md 0.5 item 6; see limits).
+//! is stable only for dt K rho_0 L_p A / M < 2 (docs/model.md 0.5 item 6; see limits).
 
 use crate::model::state::FluidState;
 use std::ops::Range;

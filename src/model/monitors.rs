@@ -1,4 +1,4 @@
-//! Stability monitors (physics.md 2.14; issue 2): each looks for one way a run goes wrong and,
+//! Stability monitors (docs/model.md 2.14; issue 2): each looks for one way a run goes wrong and,
 //! when it sees it, names it so the run ends `unstable` with the reason and the step.
 //!
 //! - `non_finite`: a position, velocity, density or pressure is NaN or infinite;

@@ -1,6 +1,6 @@
 //! Neighbour search: a uniform cell list (counting sort of particles into cubic cells) and Verlet
 //! lists built from it with a skin, rebuilt only once some particle has moved half the skin
-//! (physics.md 2.1). Lists are compressed rows, each particle's neighbours in ascending index
+//! (docs/model.md 2.1). Lists are compressed rows, each particle's neighbours in ascending index
 //! order, so every sum over them runs in a fixed order whatever the thread count.
 
 use crate::model::parallel;

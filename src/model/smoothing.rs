@@ -1,4 +1,4 @@
-//! Smoothing-length update (physics.md 2.13, 0.6 item 7), keeping the neighbour count as the
+//! Smoothing-length update (docs/model.md 2.13, 0.6 item 7), keeping the neighbour count as the
 //! particle volume changes:
 //!
 //!   per_particle: h_i = h_0 ((m_i/rho_i) / vol0_i)^(1/3)

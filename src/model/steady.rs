@@ -1,4 +1,4 @@
-//! Steady-state test (physics.md 2.15, amended by 0.6 item 8): over a sliding window (2 us by
+//! Steady-state test (docs/model.md 2.15, amended by 0.6 item 8): over a sliding window (2 us by
 //! default) the relative drift of the enclosed volume and of the wall's radius of gyration must
 //! both stay below a bound per microsecond (least-squares slope over the window), and, while water
 //! still crosses the wall, the window-mean pressure must be within a tolerance of the osmotic

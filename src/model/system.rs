@@ -12,7 +12,7 @@ use crate::model::state::State;
 use crate::model::topology::WallTopology;
 use crate::model::verlet::{Displacement, Neighbourhood};
 
-/// Mass transfer of one cell (physics.md 2.11).
+/// Mass transfer of one cell (docs/model.md 2.11).
 #[derive(Clone, Debug)]
 pub struct CellFlux {
     /// Whether water crosses the wall now (off during the relaxation).
@@ -31,7 +31,7 @@ pub struct CellFlux {
     /// The constant drive Psi_d of the drain [Pa].
     pub drain_drive: f64,
     /// The last step's osmotic-law rate dM/dt [kg/s], and for how many steps in a row it has
-    /// changed sign: the explicit update past its gain bound (physics.md 0.5 item 6) overshoots
+    /// changed sign: the explicit update past its gain bound (docs/model.md 0.5 item 6) overshoots
     /// every step, while a stable one rings over hundreds of steps at the slowest.
     pub last_rate: f64,
     pub sign_flips: u64,

@@ -63,7 +63,7 @@ impl WallTopology {
     }
 
     /// Largest eigenvalue of the bond-graph Laplacian (power iteration): it sets the spring and
-    /// damping time-step limits (physics.md 0.5 item 3, 2.14).
+    /// damping time-step limits (docs/model.md 0.5 item 3, 2.14).
     pub fn laplacian_lambda_max(&self, n: usize) -> f64 {
         if n == 0 || self.bonds.is_empty() {
             return 0.0;

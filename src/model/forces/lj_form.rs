@@ -1,10 +1,10 @@
 //! The Lennard-Jones-type pair form shared by the wall-fluid repulsion and attraction (and, in
 //! aggregates, the cell-cell repulsion): the Monaghan (1994) / Liu & Liu (2003) boundary force
-//! (physics.md 2.5, seed eq. 4)
+//! (docs/model.md 2.5, seed eq. 4)
 //!
 //!   f(r) = f_0 [ (r_0/r)^n1 - (r_0/r)^n2 ] / r^2,   F_a = f(r_ab) x_ab,  F_b = -F_a
 //!
-//! f_0 in N m (the seed prints N/m; see physics.md 5 item 1). Its potential, with
+//! f_0 in N m (the seed prints N/m; see docs/model.md 5 item 1). Its potential, with
 //! dE/dr = -f(r) r, is E(r) = f_0 [ (r_0/r)^n1 / n1 - (r_0/r)^n2 / n2 ].
 
 #[derive(Clone, Copy, Debug)]

@@ -1,4 +1,4 @@
-//! Hoop forces and the model consistency error (seed footnote 3; physics.md 3.2, 0.5 item 5):
+//! Hoop forces and the model consistency error (seed footnote 3; docs/model.md 3.2, 0.5 item 5):
 //!
 //!   F_model(n) = sum over bonds (a, b) crossing the plane through the wall centroid c normal to n
 //!                of T_ab |e_ab . n|,   T_ab = k_s (r_ab - l_ab)     [N] (spring force only)

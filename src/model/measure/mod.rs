@@ -1,4 +1,4 @@
-//! Measurements of physics.md 3: enclosed volume, wall area, centroid and radius of gyration,
+//! Measurements of docs/model.md 3: enclosed volume, wall area, centroid and radius of gyration,
 //! the fluid boundary radius, the hoop forces and the MCE (hoop.rs), and the projected
 //! silhouette's area and perimeter with D and R (silhouette.rs).
 
@@ -81,7 +81,7 @@ pub fn radius_of_gyration(x: &[DVec3]) -> f64 {
 }
 
 /// Mean distance from `centre` of the outermost `fraction` of the points: the fluid boundary
-/// radius R_f of the MCE (physics.md 0.5 item 5) [m].
+/// radius R_f of the MCE (docs/model.md 0.5 item 5) [m].
 pub fn boundary_radius(x: &[DVec3], centre: DVec3, fraction: f64) -> f64 {
     if x.is_empty() {
         return 0.0;
@@ -93,7 +93,7 @@ pub fn boundary_radius(x: &[DVec3], centre: DVec3, fraction: f64) -> f64 {
     d[k..].iter().sum::<f64>() / n as f64
 }
 
-/// The 2-D shape descriptors of the seed (physics.md 3.1), averaged over the x, y and z views.
+/// The 2-D shape descriptors of the seed (docs/model.md 3.1), averaged over the x, y and z views.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Shape {
     /// Projected area A [m^2].

@@ -2,7 +2,7 @@
 //! microscope image shows it: the orthographic shadow of the wall onto the
 //! plane normal to a viewing axis.
 //!
-//! Measures the shadow's area `A` and outline length `P` (physics.md 3.1:
+//! Measures the shadow's area `A` and outline length `P` (docs/model.md 3.1:
 //! they feed the equivalent diameter `D = sqrt(4A/pi)` and the roundness
 //! `R = 4 pi A / P^2`).
 //!

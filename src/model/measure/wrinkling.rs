@@ -1,4 +1,4 @@
-//! Wrinkling and self-contact indicators of one cell's wall (physics.md 0.7): radial spread
+//! Wrinkling and self-contact indicators of one cell's wall (docs/model.md 0.7): radial spread
 //! sigma_r / R, mean |phi - phi_0| of the dihedrals, mesh area / convex-hull area, the fraction of
 //! concave edges (report it relative to the fresh state: the inflated Fibonacci sphere already
 //! has about 0.08), and the number of bonds that pass through a triangle of the same wall (a
