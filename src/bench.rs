@@ -6,8 +6,8 @@ use crate::model::kernel::Kernel;
 use crate::model::params::Params;
 use crate::model::profile::Profile;
 use crate::model::system::System;
-use crate::scene;
 use crate::scene::dam_break::DamBreak;
+use crate::scene::{self, Scene};
 use serde_json::json;
 use std::time::Instant;
 
@@ -96,7 +96,7 @@ fn time_steps(sys: &mut System, steps: usize) -> Timing {
 }
 
 /// The cell scene mid-inflation (the terms an inflation builds, the flux on) after `warmup` steps.
-pub fn cell_system(p: &Params, cells: usize, warmup: usize) -> Result<System, Vec<String>> {
+pub fn cell_system(p: &Params, cells: Scene, warmup: usize) -> Result<System, Vec<String>> {
     let mut sys = scene::build(p, cells, false)?.system;
     for f in &mut sys.flux {
         f.on = true;
@@ -116,11 +116,11 @@ pub fn dam_break_system(n: usize, warmup: usize) -> System {
     sys
 }
 
-/// The inflating scene of `cells` cells (1, or the pair or quad aggregate with its pectin springs
+/// The inflating cells of `cells` (one, or the pair or quad aggregate with its pectin springs
 /// and cell-cell repulsion), stepped `warmup` steps with the flux on, then `steps` timed steps.
 pub fn bench_cell(
     p: &Params,
-    cells: usize,
+    cells: Scene,
     warmup: usize,
     steps: usize,
     threads: usize,
@@ -139,7 +139,7 @@ pub fn bench_cell(
     let pairs_per_step = fluid_pairs + 2 * wall_fluid_pairs;
     Ok(json!({
         "scene": "cell",
-        "cells": cells,
+        "cells": cells.n_cells(),
         "threads": threads,
         "n_wall": nw,
         "n_fluid": nf,

@@ -2,8 +2,11 @@
 //! from the one parameter table (`model::params`), so every parameter is a flag with its unit and
 //! default in `--help`.
 
+use crate::manifest::Protocol;
 use crate::model::params::Params;
+use crate::scene::Scene;
 use clap::{Arg, ArgMatches, Args, Command, FromArgMatches, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -34,7 +37,7 @@ pub enum Verb {
     Submit(SubmitArgs),
     /// One task of a submitted array (what the batch scripts of `harness submit` run).
     #[command(hide = true)]
-    SlurmTask(SlurmTaskArgs),
+    SlurmTask(crate::slurm::task::TaskRef),
     /// Benchmark scenes: time steps and report throughput.
     Bench(BenchArgs),
     /// List every model parameter with its unit, default and meaning.
@@ -45,7 +48,7 @@ pub enum Verb {
 
 #[derive(Args, Debug)]
 pub struct ParamsArgs {
-    /// Print a Markdown table (as in the README) instead of aligned text.
+    /// Print a Markdown table (as in docs/parameters.md) instead of aligned text.
     #[arg(long)]
     pub markdown: bool,
 }
@@ -56,13 +59,31 @@ pub enum SummaryFormat {
     Text,
 }
 
+/// `--out`: where the records of experiments live (`<out>/<experiment>/run_id=<id>/`).
+#[derive(Args, Clone, Debug)]
+pub struct OutDir {
+    /// Folder the runs of experiments are written under (runs/<experiment>/ below it).
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+}
+
+/// `--reports` and `--data`: where reports go and the reference data they join against.
+#[derive(Args, Clone, Debug)]
+pub struct ReportDirs {
+    /// Folder reports are written under (reports/<name>/).
+    #[arg(long, default_value = "reports")]
+    pub reports: PathBuf,
+    /// Reference data folder (experimental/*.csv, paper/published_model_results.csv).
+    #[arg(long, default_value = "data")]
+    pub data: PathBuf,
+}
+
 #[derive(Args, Debug)]
 pub struct ExpandArgs {
     /// The experiment manifest (TOML).
-    pub manifest: std::path::PathBuf,
-    /// Folder the runs of experiments are written under.
-    #[arg(long, default_value = "runs")]
-    pub out: std::path::PathBuf,
+    pub manifest: PathBuf,
+    #[command(flatten)]
+    pub out: OutDir,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -84,35 +105,28 @@ pub struct QueryArgs {
     pub format: QueryFormat,
     /// Write to this file instead of stdout.
     #[arg(long)]
-    pub output: Option<std::path::PathBuf>,
-    /// Folder of experiment outputs, when PATH is a manifest.
-    #[arg(long, default_value = "runs")]
-    pub out: std::path::PathBuf,
+    pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub out: OutDir,
 }
 
 #[derive(Args, Debug)]
 pub struct ReportArgs {
     /// Experiment manifests.
     #[arg(required = true)]
-    pub manifests: Vec<std::path::PathBuf>,
-    /// Folder of experiment outputs.
-    #[arg(long, default_value = "runs")]
-    pub out: std::path::PathBuf,
-    /// Folder reports are written under (reports/<name>/).
-    #[arg(long, default_value = "reports")]
-    pub reports: std::path::PathBuf,
-    /// Reference data folder (experimental/*.csv, paper/published_model_results.csv).
-    #[arg(long, default_value = "data")]
-    pub data: std::path::PathBuf,
+    pub manifests: Vec<PathBuf>,
+    #[command(flatten)]
+    pub out: OutDir,
+    #[command(flatten)]
+    pub dirs: ReportDirs,
 }
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
     /// The experiment manifest (TOML).
-    pub manifest: std::path::PathBuf,
-    /// Folder the runs of experiments are written under.
-    #[arg(long, default_value = "runs")]
-    pub out: std::path::PathBuf,
+    pub manifest: PathBuf,
+    #[command(flatten)]
+    pub out: OutDir,
     /// Runs simulated at the same time.
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
@@ -139,69 +153,20 @@ pub struct RunArgs {
 #[derive(Args, Debug)]
 pub struct SubmitArgs {
     /// The experiment manifest (TOML).
-    pub manifest: std::path::PathBuf,
+    pub manifest: PathBuf,
     /// Submit to Slurm (the one scheduler the harness drives; required).
     #[arg(long, required = true)]
     pub slurm: bool,
-    /// Folder the runs of experiments are written under (the tasks write there).
-    #[arg(long, default_value = "runs")]
-    pub out: std::path::PathBuf,
-    /// Folder the report job writes reports/<name>/ under.
-    #[arg(long, default_value = "reports")]
-    pub reports: std::path::PathBuf,
-    /// Reference data folder of the report job.
-    #[arg(long, default_value = "data")]
-    pub data: std::path::PathBuf,
-    /// Partition (or comma-separated partitions) to submit to: #SBATCH --partition.
-    #[arg(long)]
-    pub partition: Option<String>,
-    /// Time limit of each task and of the report job: #SBATCH --time (MIN, MIN:SEC, H:MIN:SEC,
-    /// D-H, D-H:MIN or D-H:MIN:SEC).
-    #[arg(long)]
-    pub time: Option<String>,
-    /// CPUs of each task: #SBATCH --cpus-per-task; a run uses that many threads.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    pub cpus_per_task: u32,
-    /// Memory of each task: #SBATCH --mem (e.g. 4000, 4000M, 4G).
-    #[arg(long)]
-    pub mem: Option<String>,
-    /// Account to charge: #SBATCH --account.
-    #[arg(long)]
-    pub account: Option<String>,
-    /// An extra directive written as `#SBATCH LINE` in every script, e.g. --sbatch=--qos=short
-    /// (repeat for several).
-    #[arg(long = "sbatch", value_name = "LINE", allow_hyphen_values = true)]
-    pub sbatch: Vec<String>,
-    /// At most K tasks at once (--array=...%K); when the grid needs several arrays, each
-    /// starts after the one before it ended, so K holds for the whole grid.
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
-    pub max_parallel: Option<u32>,
-    /// Most tasks in one array [default: MaxArraySize from `scontrol show config`]; a larger
-    /// grid goes out as several arrays.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-    pub max_array_size: Option<u64>,
-    /// The harness executable the batch scripts call [default: this one].
-    #[arg(long, value_name = "PATH")]
-    pub harness: Option<std::path::PathBuf>,
-    /// Also submit the runs recorded as unstable, failed or stopped.
-    #[arg(long)]
-    pub retry_failed: bool,
-    /// Print the index and the batch scripts; write nothing and submit nothing.
-    #[arg(long)]
-    pub dry_run: bool,
+    #[command(flatten)]
+    pub out: OutDir,
+    #[command(flatten)]
+    pub dirs: ReportDirs,
+    #[command(flatten)]
+    pub options: crate::slurm::submit::SubmitOptions,
 }
 
-#[derive(Args, Debug)]
-pub struct SlurmTaskArgs {
-    /// The submission folder (runs/<experiment>/slurm/<n>).
-    pub submission: std::path::PathBuf,
-    /// Which array of the submission.
-    #[arg(long)]
-    pub array: usize,
-    /// The task index within the array [default: $SLURM_ARRAY_TASK_ID].
-    #[arg(long)]
-    pub task: Option<usize>,
-}
+/// The arguments of `harness slurm-task`.
+pub type SlurmTaskArgs = crate::slurm::task::TaskRef;
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -211,18 +176,17 @@ pub struct SimulateArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Folder the records go to (runs/simulate/run_id=<id>/ under it).
-    #[arg(long, default_value = "runs")]
-    pub out: std::path::PathBuf,
+    #[command(flatten)]
+    pub out: OutDir,
     /// Simulate again even when this run is already recorded as done.
     #[arg(long)]
     pub force: bool,
     /// The scene: one cell, a pair, or a 2 x 2 quad of cells.
-    #[arg(long, default_value = "single", value_parser = ["single", "pair", "quad"])]
-    pub scene: String,
+    #[arg(long, value_enum, default_value_t = Scene::Single)]
+    pub scene: Scene,
     /// The protocol: inflation to turgor, or inflation then the dryness states.
-    #[arg(long, default_value = "inflation", value_parser = ["inflation", "drying"])]
-    pub protocol: String,
+    #[arg(long, value_enum, default_value_t = Protocol::Inflation)]
+    pub protocol: Protocol,
     #[command(flatten)]
     pub params: ParamArgs,
 }

@@ -1,5 +1,5 @@
 //! cellsph: the coupled SPH + coarse-grained model of plant cells drying (Rathnayaka et al.),
-//! driven as an experiment harness. See README.md and shared/physics.md.
+//! driven as an experiment harness. See README.md; the model is docs/model.md.
 
 pub mod analysis;
 pub mod bench;
@@ -7,8 +7,10 @@ pub mod cli;
 pub mod huge_pages;
 pub mod manifest;
 pub mod model;
+pub(crate) mod named;
 pub mod record;
 pub mod report;
 pub mod runner;
 pub mod scene;
 pub mod slurm;
+pub mod verbs;

@@ -1,8 +1,11 @@
-//! What a run simulates: the cells and their layout, and the force terms they need. A term a
-//! scene does not need is not constructed, and the neighbour pairs it would use are not searched.
-//! Before step 0 the scene checks that every field a term reads is one the system provides.
+//! What a run simulates: the cells and their layout (layout.rs), and the force terms they need.
+//! A term a scene does not need is not constructed, and the neighbour lists no built term
+//! declares (`ForceTerm::needs`) are not searched.
 
 pub mod dam_break;
+pub mod layout;
+
+pub use layout::Scene;
 
 use crate::model::contraction_field::{FieldSpec, bond_field};
 use crate::model::damping_split::PairwiseExactDamping;
@@ -21,7 +24,7 @@ use crate::model::forces::wall_bending::WallBending;
 use crate::model::forces::wall_contraction::WallContraction;
 use crate::model::forces::wall_damping::WallDamping;
 use crate::model::forces::wall_spring::WallSpring;
-use crate::model::forces::{Field, ForceTerm, Forces};
+use crate::model::forces::{ForceTerm, Forces, Needs};
 use crate::model::geometry::{Mesh, fluid_shells};
 use crate::model::inflation::InflationConfig;
 use crate::model::kernel::Kernel;
@@ -84,7 +87,7 @@ fn contraction_on(p: &Params) -> bool {
     p.term_contraction && on
 }
 
-/// Whether the wall-wall self-contact repulsion is built (physics.md 0.7: whenever the
+/// Whether the wall-wall self-contact repulsion is built (docs/model.md 0.7: whenever the
 /// contraction is heterogeneous; the normal-pressure reading buckles the wall too, 0.6 item 5).
 fn wall_wall_on(p: &Params, heterogeneous: bool) -> bool {
     match p.wall_wall {
@@ -266,36 +269,158 @@ pub fn single_cell(p: &Params) -> Result<Built, Vec<String>> {
     cells_at(p, &[DVec3::ZERO], true)
 }
 
-/// The paper's aggregates (physics.md 2.16), with every term their parameters ask for.
-pub fn aggregate(p: &Params, n_cells: usize) -> Result<Built, Vec<String>> {
-    build(p, n_cells, true)
+/// The paper's aggregates (docs/model.md 2.16), with every term their parameters ask for.
+pub fn aggregate(p: &Params, scene: Scene) -> Result<Built, Vec<String>> {
+    build(p, scene, true)
 }
 
-/// 1 cell, 2 along x, or 4 on a 2 x 2 square in the xy plane, centres 2 R0 + t_p apart, so
-/// neighbouring walls start the pectin gap t_p apart. `dries`: whether the protocol will dry them
-/// (if not, the wall contraction and the fold self-contact are left out).
-pub fn build(p: &Params, n_cells: usize, dries: bool) -> Result<Built, Vec<String>> {
-    let centres = layout(n_cells, 2.0 * p.cell_radius_m + p.pectin_gap_m).map_err(|e| vec![e])?;
-    cells_at(p, &centres, dries)
+/// The cells of `scene` at its layout, neighbouring centres 2 R0 + t_p apart, so neighbouring
+/// walls start the pectin gap t_p apart. `dries`: whether the protocol will dry them (if not, the
+/// wall contraction and the fold self-contact are left out).
+pub fn build(p: &Params, scene: Scene, dries: bool) -> Result<Built, Vec<String>> {
+    cells_at(
+        p,
+        &scene.centres(2.0 * p.cell_radius_m + p.pectin_gap_m),
+        dries,
+    )
 }
 
-/// Cell centres of `n` cells side by side `spacing` apart: one at the origin, two along x, four
-/// on a square in the xy plane. (The benchmark's layout; the aggregate scenes of the drying
-/// studies add the pectin springs and cell-cell repulsion between them.)
-pub fn layout(n: usize, spacing: f64) -> Result<Vec<DVec3>, String> {
-    let h = 0.5 * spacing;
-    match n {
-        1 => Ok(vec![DVec3::ZERO]),
-        2 => Ok(vec![DVec3::new(-h, 0.0, 0.0), DVec3::new(h, 0.0, 0.0)]),
-        4 => Ok(vec![
-            DVec3::new(-h, -h, 0.0),
-            DVec3::new(h, -h, 0.0),
-            DVec3::new(-h, h, 0.0),
-            DVec3::new(h, h, 0.0),
-        ]),
-        _ => Err(format!(
-            "cells: {n} is not a layout this scene knows (1, 2 or 4)"
-        )),
+/// One cell's wall mesh and what its measured edges set: the wall-fluid r_0 and attraction
+/// cut-off, and the radius the fluid is placed in.
+struct CellGeometry {
+    mesh: Mesh,
+    mean_edge: f64,
+    /// Wall-fluid LJ r_0 and attraction cut-off [m].
+    r0: f64,
+    rc: f64,
+    max_circumradius: f64,
+    /// Radius of the sphere the fluid fills [m].
+    r_out: f64,
+}
+
+fn cell_geometry(p: &Params, warnings: &mut Vec<String>) -> Result<CellGeometry, Vec<String>> {
+    let mesh = Mesh::fibonacci_sphere(p.n_wall, p.cell_radius_m);
+    let mean_edge = mesh.mean_edge();
+    let r0 = p.wall_fluid_r0_edges * mean_edge;
+    let rc = p.attraction_cutoff_r0 * r0;
+    let max_circumradius = mesh.max_circumradius();
+    if r0 < 1.4 * max_circumradius {
+        warnings.push(format!(
+            "wall-fluid r_0 = {:.3} um is below 1.4 x the largest mesh-hole circumradius {:.3} um: fluid may leak (docs/model.md 0.5 item 1)",
+            r0 * 1e6,
+            max_circumradius * 1e6
+        ));
+    }
+    let r_out = p.cell_radius_m - r0;
+    if r_out <= 0.0 {
+        return Err(vec![format!(
+            "wall-fluid r_0 = {:.3} um leaves no room for fluid in a {:.3} um cell",
+            r0 * 1e6,
+            p.cell_radius_m * 1e6
+        )]);
+    }
+    Ok(CellGeometry {
+        mesh,
+        mean_edge,
+        r0,
+        rc,
+        max_circumradius,
+        r_out,
+    })
+}
+
+/// The particles at t = 0: every cell's wall mesh and fluid shells (in Morton order, so the fluid
+/// pair loops read neighbours near in memory) moved to its centre.
+fn initial_state(p: &Params, d: &Derived, g: &CellGeometry, centres: &[DVec3]) -> State {
+    let xf = fluid_shells(p.n_fluid, g.r_out, p.seed);
+    let xf = morton::apply(&xf, &morton::order(&xf, 2.0 * p.smoothing_length_m));
+    let (nw1, nf1) = (g.mesh.vertices.len(), xf.len());
+    let n_cells = centres.len() as u32;
+    let per_cell = |n: usize| (0..n_cells).flat_map(move |c| std::iter::repeat_n(c, n));
+    let wall = WallState::at_rest(
+        centres
+            .iter()
+            .flat_map(|c| g.mesh.vertices.iter().map(move |v| *v + *c))
+            .collect(),
+        d.wall_particle_mass_kg,
+        per_cell(nw1).collect(),
+    );
+    let fluid = FluidState::at_rest(
+        centres
+            .iter()
+            .flat_map(|c| xf.iter().map(move |v| *v + *c))
+            .collect(),
+        d.fluid_particle_mass_kg,
+        d.rho_nominal_kg_m3,
+        p.smoothing_length_m,
+        per_cell(nf1).collect(),
+    );
+    let cells = (0..centres.len())
+        .map(|c| CellRange {
+            wall: c * nw1..(c + 1) * nw1,
+            fluid: c * nf1..(c + 1) * nf1,
+        })
+        .collect();
+    State::at_start(wall, fluid, cells)
+}
+
+/// Every cell's bonds, triangles and dihedrals, with its own contraction multiplier when the
+/// contraction is heterogeneous.
+fn wall_topology(p: &Params, mesh: &Mesh, state: &State, centres: &[DVec3]) -> WallTopology {
+    let nw1 = mesh.vertices.len();
+    let mut topo = WallTopology::default();
+    let spec = field_spec(p);
+    let heterogeneous = spec.heterogeneous() && rest_length_beta(p) > 0.0;
+    for (c, centre) in centres.iter().enumerate() {
+        let offset = (c * nw1) as u32;
+        let bonds_before = topo.bonds.len();
+        topo.append(mesh, offset, &state.wall.x);
+        if heterogeneous {
+            let xw = &state.wall.x[c * nw1..(c + 1) * nw1];
+            let vertex = spec.vertex_field(xw, *centre, c as u64);
+            let b = bonds_before..topo.bonds.len();
+            let xi = bond_field(&vertex, &topo.bonds[b.clone()], &topo.l0[b.clone()], offset);
+            topo.wc_xi[b].copy_from_slice(&xi);
+        }
+    }
+    topo
+}
+
+/// The neighbour lists the terms declare (the fluid-fluid one whenever there is fluid: the
+/// density pass and the measurements walk it).
+fn neighbourhood(
+    p: &Params,
+    terms: &[Box<dyn ForceTerm>],
+    topo: &WallTopology,
+    state: &State,
+) -> Neighbourhood {
+    let needs = Needs::of(terms);
+    let mut nb = Neighbourhood::new(
+        needs.fluid_fluid || state.n_fluid() > 0,
+        needs.wall_fluid.is_some(),
+        needs.wall_fluid.unwrap_or(0.0),
+        p.neighbour_skin_h * p.smoothing_length_m,
+    );
+    nb.ww_range = needs.wall_self.unwrap_or(0.0);
+    nb.wx_range = needs.wall_cross.unwrap_or(0.0);
+    if nb.ww_range > 0.0 {
+        nb.ww_exclude = bonded_rows(topo, state.n_wall());
+    }
+    nb
+}
+
+/// The per-cell mass transfer at t = 0: off (the relaxation), the parameters' law.
+fn cell_flux(p: &Params, d: &Derived) -> CellFlux {
+    CellFlux {
+        on: false,
+        permeability: p.permeability_m_per_pa_s,
+        osmotic: p.osmotic_pa,
+        rho0: d.rho_nominal_kg_m3,
+        transferred: 0.0,
+        drain_to: None,
+        drain_drive: p.drain_drive_pa,
+        last_rate: 0.0,
+        sign_flips: 0,
     }
 }
 
@@ -309,141 +434,48 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
         return Err(errs);
     }
     let d = Derived::new(p);
-    let mesh = Mesh::fibonacci_sphere(p.n_wall, p.cell_radius_m);
-    let mean_edge = mesh.mean_edge();
-    let r0 = p.wall_fluid_r0_edges * mean_edge;
-    let rc = p.attraction_cutoff_r0 * r0;
-    let max_cr = mesh.max_circumradius();
     let mut warnings = Vec::new();
-    if r0 < 1.4 * max_cr {
-        warnings.push(format!(
-            "wall-fluid r_0 = {:.3} um is below 1.4 x the largest mesh-hole circumradius {:.3} um: fluid may leak (physics.md 0.5 item 1)",
-            r0 * 1e6,
-            max_cr * 1e6
-        ));
-    }
-    let r_out = p.cell_radius_m - r0;
-    if r_out <= 0.0 {
-        return Err(vec![format!(
-            "wall-fluid r_0 = {:.3} um leaves no room for fluid in a {:.3} um cell",
-            r0 * 1e6,
-            p.cell_radius_m * 1e6
-        )]);
-    }
+    let g = cell_geometry(p, &mut warnings)?;
     // from here on h is the one the run uses (scaled with the resolution if asked)
     let p = &Params {
-        smoothing_length_m: smoothing_length(p, r_out),
+        smoothing_length_m: smoothing_length(p, g.r_out),
         ..p.clone()
     };
-    // Morton order, so the fluid pair loops read neighbours near in memory
-    let xf = fluid_shells(p.n_fluid, r_out, p.seed);
-    let xf = morton::apply(&xf, &morton::order(&xf, 2.0 * p.smoothing_length_m));
-    let (nw1, nf1) = (mesh.vertices.len(), xf.len());
+    let state = initial_state(p, &d, &g, centres);
+    let topo = wall_topology(p, &g.mesh, &state, centres);
     let n_cells = centres.len();
-    let (nw, nf) = (nw1 * n_cells, nf1 * n_cells);
-    let per_cell = |n: usize| (0..n_cells as u32).flat_map(move |c| std::iter::repeat_n(c, n));
-    let zeros = |n| vec![DVec3::ZERO; n];
-    let state = State {
-        t: 0.0,
-        step: 0,
-        wall: WallState {
-            x: centres
-                .iter()
-                .flat_map(|c| mesh.vertices.iter().map(move |v| *v + *c))
-                .collect(),
-            v: zeros(nw),
-            v_pred: zeros(nw),
-            a: zeros(nw),
-            mass: d.wall_particle_mass_kg,
-            cell: per_cell(nw1).collect(),
-        },
-        fluid: FluidState {
-            x: centres
-                .iter()
-                .flat_map(|c| xf.iter().map(move |v| *v + *c))
-                .collect(),
-            v: zeros(nf),
-            v_pred: zeros(nf),
-            a: zeros(nf),
-            m: vec![d.fluid_particle_mass_kg; nf],
-            rho: vec![d.rho_nominal_kg_m3; nf],
-            p: vec![0.0; nf],
-            p_rho2: vec![0.0; nf],
-            h: vec![p.smoothing_length_m; nf],
-            rho0: vec![d.rho_nominal_kg_m3; nf],
-            vol0: vec![d.fluid_particle_mass_kg / d.rho_nominal_kg_m3; nf],
-            grad_corr: Vec::new(),
-            xm: Vec::new(),
-            cell: per_cell(nf1).collect(),
-        },
-        cells: (0..n_cells)
-            .map(|c| CellRange {
-                wall: c * nw1..(c + 1) * nw1,
-                fluid: c * nf1..(c + 1) * nf1,
-            })
-            .collect(),
-    };
-    let mut topo = WallTopology::default();
-    let spec = field_spec(p);
-    let heterogeneous = spec.heterogeneous() && rest_length_beta(p) > 0.0;
-    for (c, centre) in centres.iter().enumerate() {
-        let offset = (c * nw1) as u32;
-        let bonds_before = topo.bonds.len();
-        topo.append(&mesh, offset, &state.wall.x);
-        if heterogeneous {
-            let xw = &state.wall.x[c * nw1..(c + 1) * nw1];
-            let vertex = spec.vertex_field(xw, *centre, c as u64);
-            let b = bonds_before..topo.bonds.len();
-            let xi = bond_field(&vertex, &topo.bonds[b.clone()], &topo.l0[b.clone()], offset);
-            topo.wc_xi[b].copy_from_slice(&xi);
-        }
-    }
     let pectin = if n_cells > 1 {
         pectin_pairs(
             &state.wall.x,
             &state.wall.cell,
-            p.pectin_gap_m + p.pectin_pair_range_edges * mean_edge,
+            p.pectin_gap_m + p.pectin_pair_range_edges * g.mean_edge,
         )
     } else {
         Vec::new()
     };
     let pectin_count = pectin.len();
     let r0c = p.cell_cell_r0_gap * p.pectin_gap_m;
-    if n_cells > 1 && p.term_cell_cell && r0c < 1.4 * max_cr {
+    if n_cells > 1 && p.term_cell_cell && r0c < 1.4 * g.max_circumradius {
         warnings.push(format!(
             "cell-cell r_0c = {:.3} um is below 1.4 x the largest mesh-hole circumradius {:.3} um: a wall particle pushed against another cell can slip through its wall",
             r0c * 1e6,
-            max_cr * 1e6
+            g.max_circumradius * 1e6
         ));
     }
     let geometry = TermGeometry {
-        r0,
-        rc,
+        r0: g.r0,
+        rc: g.rc,
         mean_l0: topo.l0.iter().sum::<f64>() / topo.l0.len().max(1) as f64,
         n_cells,
-        n_wall: nw,
-        heterogeneous,
+        n_wall: state.n_wall(),
+        heterogeneous: field_spec(p).heterogeneous() && rest_length_beta(p) > 0.0,
         pectin,
         dries,
     };
     let terms = terms(p, &d, &geometry);
-    check_fields(&terms)?;
-    let want_ff = terms.iter().any(|t| t.needs().fluid_fluid) || nf > 0;
-    let want_wf = terms.iter().any(|t| t.needs().wall_fluid);
-    let range =
-        |f: fn(&dyn ForceTerm) -> f64| terms.iter().map(|t| f(t.as_ref())).fold(0.0, f64::max);
-    let mut nb = Neighbourhood::new(
-        want_ff,
-        want_wf,
-        range(|t| t.wall_fluid_range()),
-        p.neighbour_skin_h * p.smoothing_length_m,
-    );
-    nb.ww_range = range(|t| t.wall_self_range());
-    nb.wx_range = range(|t| t.wall_cross_range());
-    if nb.ww_range > 0.0 {
-        nb.ww_exclude = bonded_rows(&topo, nw);
-    }
-    let lambda = topo.laplacian_lambda_max(nw);
+    let nb = neighbourhood(p, &terms, &topo, &state);
+    let lambda = topo.laplacian_lambda_max(state.n_wall());
+    let (nw, nf) = (state.n_wall(), state.n_fluid());
     let mut system = System {
         state,
         topo,
@@ -464,25 +496,12 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
         h0: p.smoothing_length_m,
         h_update: p.h_update,
         kernel_gradient: p.kernel_gradient,
-        flux: vec![
-            CellFlux {
-                on: false,
-                permeability: p.permeability_m_per_pa_s,
-                osmotic: p.osmotic_pa,
-                rho0: d.rho_nominal_kg_m3,
-                transferred: 0.0,
-                drain_to: None,
-                drain_drive: p.drain_drive_pa,
-                last_rate: 0.0,
-                sign_flips: 0,
-            };
-            n_cells
-        ],
+        flux: vec![cell_flux(p, &d); n_cells],
         mean_pressure: vec![0.0; n_cells],
         wall_area: vec![0.0; n_cells],
         spring_constant: d.spring_constant_n_per_m,
         rest_length_beta: rest_length_beta(p),
-        r0_wall_fluid: r0,
+        r0_wall_fluid: g.r0,
         uniform_inv_h: None,
         wall_fixed: false,
         profile: None,
@@ -500,17 +519,16 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
         system,
         derived: d,
         limits,
-        mean_edge_m: mean_edge,
-        r0_m: r0,
-        rc_m: rc,
-        max_circumradius_m: max_cr,
+        mean_edge_m: g.mean_edge,
+        r0_m: g.r0,
+        rc_m: g.rc,
+        max_circumradius_m: g.max_circumradius,
         warnings,
         pectin_pairs: pectin_count,
     })
 }
 
-/// Each wall particle's bonded neighbours, sorted (left out of the self-contact pairs).
-/// The time-step limits of a run (physics.md 2.14) from its parameters and lambda_max of its
+/// The time-step limits of a run (docs/model.md 2.14) from its parameters and lambda_max of its
 /// mesh's bond-graph Laplacian (the cells of an aggregate share one mesh, so one cell's serves).
 pub fn limits(p: &Params, d: &Derived, lambda_max: f64) -> Limits {
     Limits::new(&LimitInputs {
@@ -552,7 +570,7 @@ pub fn limits_from_mesh(p: &Params) -> Limits {
 
 /// The initial smoothing length h_0 [m]: `smoothing-length`, or under
 /// `smoothing-length-scaling = neighbours` h-factor x (V / N_f)^(1/3) with V = 4/3 pi r_out^3 the
-/// sphere the fluid is placed in (physics.md 0.8: 0.8954 keeps about 18 neighbours).
+/// sphere the fluid is placed in (docs/model.md 0.8: 0.8954 keeps about 18 neighbours).
 pub fn smoothing_length(p: &Params, r_out: f64) -> f64 {
     match p.smoothing_length_scaling {
         HScaling::Fixed => p.smoothing_length_m,
@@ -564,6 +582,7 @@ pub fn smoothing_length(p: &Params, r_out: f64) -> f64 {
     }
 }
 
+/// Each wall particle's bonded neighbours, sorted (left out of the self-contact pairs).
 fn bonded_rows(topo: &WallTopology, n_wall: usize) -> PairList {
     let mut offsets = vec![0u32];
     let mut idx = Vec::new();
@@ -574,40 +593,6 @@ fn bonded_rows(topo: &WallTopology, n_wall: usize) -> PairList {
         offsets.push(idx.len() as u32);
     }
     PairList { offsets, idx }
-}
-
-/// Every field a term reads must be one this system maintains.
-fn check_fields(terms: &[Box<dyn ForceTerm>]) -> Result<(), Vec<String>> {
-    // The single-cell system maintains all of them; the check is here so a scene that drops the
-    // SPH density pass cannot silently feed stale densities to a term.
-    let provided = [
-        Field::Position,
-        Field::Velocity,
-        Field::Mass,
-        Field::Density,
-        Field::Pressure,
-        Field::SmoothingLength,
-        Field::Dryness,
-    ];
-    let missing: Vec<String> = terms
-        .iter()
-        .flat_map(|t| {
-            t.reads()
-                .iter()
-                .filter(|f| !provided.contains(f))
-                .map(move |f| {
-                    format!(
-                        "term {} reads {f:?}, which this scene does not provide",
-                        t.name()
-                    )
-                })
-        })
-        .collect();
-    if missing.is_empty() {
-        Ok(())
-    } else {
-        Err(missing)
-    }
 }
 
 /// The inflation protocol's settings from the parameters.

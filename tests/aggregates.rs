@@ -3,17 +3,20 @@
 //! bookkeeping through the drain, and small drying runs of every scene.
 
 use crate::common::small_params;
-use cellsph::manifest::resolve::{Protocol, Scene};
+use cellsph::manifest::Protocol;
 use cellsph::model::forces::{ForceTerm, Forces};
 use cellsph::model::params::Params;
 use cellsph::model::rng::SplitMix64;
 use cellsph::model::system::System;
 use cellsph::runner::single;
 use cellsph::scene;
+use cellsph::scene::Scene;
 use glam::DVec3;
 
 fn pair(p: &Params) -> System {
-    scene::aggregate(p, 2).expect("valid scene").system
+    scene::aggregate(p, Scene::Pair)
+        .expect("valid scene")
+        .system
 }
 
 fn term<'a>(s: &'a System, name: &str) -> &'a dyn ForceTerm {
@@ -170,7 +173,7 @@ fn two_cells_pushed_together_do_not_interpenetrate() {
     let mut p = small_params(500, 700);
     p.term_pectin = false;
     p.pectin_gap_m = 16e-6;
-    let built = scene::aggregate(&p, 2).unwrap();
+    let built = scene::aggregate(&p, Scene::Pair).unwrap();
     p.cell_cell_r0_gap = 1.5 * built.max_circumradius_m / p.pectin_gap_m;
     assert!(
         p.cell_cell_r0_gap < 1.0,
@@ -236,7 +239,7 @@ fn small_drying(scene: Scene, states: &str) -> single::SimulateResult {
 #[test]
 fn a_coarse_pair_slipping_through_each_other_ends_unstable() {
     let r = small_drying_with(Scene::Pair, "0.8, 0.5", |_| {});
-    assert_eq!(r.status_name(), "unstable");
+    assert_eq!(r.status().name(), "unstable");
     match &r.outcome.status {
         cellsph::model::inflation::Status::Unstable {
             monitor,
@@ -281,7 +284,7 @@ fn small_drying_with(
 #[test]
 fn the_drain_hits_each_target_and_the_mass_books_close() {
     let r = small_drying(Scene::Pair, "0.8, 0.5");
-    assert_eq!(r.status_name(), "done", "{:?}", r.reason());
+    assert_eq!(r.status().name(), "done", "{:?}", r.reason());
     assert_eq!(r.states.len(), 3);
     let fresh = &r.states[0];
     for st in &r.states[1..] {
@@ -334,7 +337,7 @@ fn the_drain_takes_what_the_flux_integral_says() {
         true
     })
     .unwrap();
-    assert_eq!(r.status_name(), "done");
+    assert_eq!(r.status().name(), "done");
     let fresh = r.states[0].cells[0].summary.fluid_mass_kg;
     let rho0 = r.system.flux[0].rho0;
     let area = drain.iter().map(|d| d.1).sum::<f64>() / drain.len() as f64;
@@ -352,7 +355,7 @@ fn the_drain_takes_what_the_flux_integral_says() {
 fn every_scene_dries_with_area_and_diameter_falling() {
     for scene in [Scene::Single, Scene::Pair, Scene::Quad] {
         let r = small_drying(scene, "0.6, 0.3");
-        assert_eq!(r.status_name(), "done", "{scene:?}: {:?}", r.reason());
+        assert_eq!(r.status().name(), "done", "{scene:?}: {:?}", r.reason());
         let mean = |i: usize, f: &dyn Fn(&cellsph::model::drying::CellState) -> f64| {
             let st = &r.states[i];
             st.cells.iter().map(f).sum::<f64>() / st.cells.len() as f64
@@ -379,7 +382,7 @@ fn without_wall_contraction_the_cell_shrinks_less() {
     let area_ratio = |r: &single::SimulateResult| {
         r.states[2].cells[0].shape.area / r.states[0].cells[0].shape.area
     };
-    assert_eq!(off.status_name(), "done", "{:?}", off.reason());
+    assert_eq!(off.status().name(), "done", "{:?}", off.reason());
     let (a_on, a_off) = (area_ratio(&on), area_ratio(&off));
     assert!(
         a_off > a_on + 0.05,

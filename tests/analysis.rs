@@ -1,6 +1,7 @@
 //! The polars stage on small fixtures whose answers are known by hand: an RMSE, a join on X/X0,
 //! the two X/X0 regimes, a Pareto front, and SQL over plan and states.
 
+use crate::common::{push_partial, record_fixture};
 use cellsph::analysis::Outputs;
 use cellsph::analysis::reference::RefPoint;
 use cellsph::analysis::tables::{self, Comparison};
@@ -25,7 +26,10 @@ fn fixture(dir: &Path) {
     let exp = dir.join("fx");
     let mut plan = Table::new(cellsph::record::schemas::PLAN);
     for (id, label) in [("aaaaaaaaaaaaaaaa", "A"), ("bbbbbbbbbbbbbbbb", "B")] {
-        plan.push_json(&json!({"run_id": id, "label": label, "scene": "single", "protocol": "inflation", "material": "apple", "varying": label}));
+        push_partial(
+            &mut plan,
+            json!({"run_id": id, "label": label, "scene": "single", "protocol": "inflation", "material": "apple", "varying": label}),
+        );
     }
     plan.write_parquet(&exp.join("plan.parquet"), &[]).unwrap();
     let state = |id: &str, s: u64, x: f64, area: f64, ratio: f64| json!({"run_id": id, "state": s, "x_over_x0": x, "x_over_x0_target": x, "cell": 0u64, "area_m2": area, "area_ratio": ratio});
@@ -50,13 +54,13 @@ fn fixture(dir: &Path) {
     for (id, states, mce, wall) in runs {
         let d = exp.join(format!("run_id={id}"));
         let mut t = Table::new(STATES);
-        for s in &states {
-            t.push_json(s);
+        for s in states {
+            push_partial(&mut t, s);
         }
         t.write_parquet(&d.join("states.parquet"), &[]).unwrap();
-        let rec = json!({"run_id": id, "label": if id.starts_with('a') {"A"} else {"B"}, "status": "done", "wall_seconds": wall, "cpu_seconds": wall,
-            "summary": {"mce_percent": mce, "steps": 100, "n_wall": 10, "n_fluid": 20}});
-        std::fs::write(d.join("run.json"), rec.to_string()).unwrap();
+        let label = if id.starts_with('a') { "A" } else { "B" };
+        let rec = record_fixture(id, label, wall, mce);
+        std::fs::write(d.join("run.json"), serde_json::to_string(&rec).unwrap()).unwrap();
     }
 }
 
@@ -194,11 +198,13 @@ fn a_run_folder_outside_the_current_plan_is_not_in_the_tables() {
     fixture(tmp.path());
     let stale = tmp.path().join("fx/run_id=cccccccccccccccc");
     let mut t = Table::new(STATES);
-    t.push_json(&json!({"run_id": "cccccccccccccccc", "state": 0u64, "x_over_x0": 1.0, "x_over_x0_target": 1.0, "cell": 0u64, "area_m2": 9.0e-8, "area_ratio": 1.0}));
+    push_partial(
+        &mut t,
+        json!({"run_id": "cccccccccccccccc", "state": 0u64, "x_over_x0": 1.0, "x_over_x0_target": 1.0, "cell": 0u64, "area_m2": 9.0e-8, "area_ratio": 1.0}),
+    );
     t.write_parquet(&stale.join("states.parquet"), &[]).unwrap();
-    let rec = json!({"run_id": "cccccccccccccccc", "label": "old", "status": "done", "wall_seconds": 1.0, "cpu_seconds": 1.0,
-        "summary": {"mce_percent": 50.0, "steps": 100, "n_wall": 10, "n_fluid": 20}});
-    std::fs::write(stale.join("run.json"), rec.to_string()).unwrap();
+    let rec = record_fixture("cccccccccccccccc", "old", 1.0, 50.0);
+    std::fs::write(stale.join("run.json"), serde_json::to_string(&rec).unwrap()).unwrap();
     let out = Outputs::open(&tmp.path().join("fx")).unwrap();
     let ids = out
         .query("SELECT DISTINCT run_id FROM states ORDER BY run_id")

@@ -61,14 +61,14 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
         for r in sample {
             let res = single::run(&tiny(r), r.scene, r.protocol, 1, &mut |_, _| true)
                 .unwrap_or_else(|e| panic!("{} {}: {e:?}", f.display(), r.label));
-            let status = res.status_name();
+            let status = res.status().name();
             assert!(
                 ["done", "unstable", "budget_exceeded"].contains(&status),
                 "{} {}: {status}",
                 f.display(),
                 r.label
             );
-            let text = serde_json::to_string(&res.summary_json()).unwrap();
+            let text = serde_json::to_string(&res.summary()).unwrap();
             assert!(
                 !text.contains("NaN") && !text.contains("Infinity"),
                 "{text}"

@@ -23,7 +23,7 @@ fn small_cell_inflates_to_turgor_and_ends_done() {
     assert!(out.steady, "not steady after {:e} s", out.simulated_s);
     let first = masses.first().unwrap();
     let last = masses.last().unwrap();
-    // water came in: a turgid cell holds 10-25 % more than it started with (physics.md 0.5 item 4)
+    // water came in: a turgid cell holds 10-25 % more than it started with (docs/model.md 0.5 item 4)
     let gain = last.1 / first.1 - 1.0;
     assert!(gain > 0.05 && gain < 0.4, "mass gain {gain}");
     // mass rises monotonically on the whole (allow ringing of 0.5 % of the gain)
@@ -54,7 +54,7 @@ fn cells_side_by_side_each_evolve_as_the_single_cell_does() {
     // wall, reaches across the 15 um gaps) and no cell-cell repulsion
     p.term_pectin = false;
     p.term_cell_cell = false;
-    let centres = cellsph::scene::layout(4, 2.2 * p.cell_radius_m).unwrap();
+    let centres = cellsph::scene::Scene::Quad.centres(2.2 * p.cell_radius_m);
     let mut four = cellsph::scene::cells_at(&p, &centres, true).unwrap().system;
     let mut one = crate::common::build(&p).system;
     for s in [&mut four, &mut one] {

@@ -188,8 +188,9 @@ fn a_flux_changing_sign_every_step_is_caught() {
 
 #[test]
 fn a_flux_update_past_its_gain_bound_ends_unstable_by_flux_oscillation() {
-    use cellsph::manifest::resolve::{Protocol, Scene};
+    use cellsph::manifest::Protocol;
     use cellsph::runner::single;
+    use cellsph::scene::Scene;
     // flux gain dt K rho L_p A / M = 2.24 at L_p = 7e-4 (stable below 2): the mass overshoots
     // every step (at a gain of 3.2 the kinetic energy blows up first)
     let mut p = crate::common::small_params(200, 250);
@@ -198,7 +199,7 @@ fn a_flux_update_past_its_gain_bound_ends_unstable_by_flux_oscillation() {
     p.permeability_m_per_pa_s = 7e-4;
     let r = single::run(&p, Scene::Single, Protocol::Inflation, 1, &mut |_, _| true).unwrap();
     assert!(r.limits.flux_gain > 2.0, "{}", r.limits.flux_gain);
-    assert_eq!(r.status_name(), "unstable", "{:?}", r.reason());
+    assert_eq!(r.status().name(), "unstable", "{:?}", r.reason());
     assert!(
         r.reason().unwrap().starts_with("flux_oscillation:"),
         "{:?}",
@@ -207,7 +208,7 @@ fn a_flux_update_past_its_gain_bound_ends_unstable_by_flux_oscillation() {
     // the same cell at L_p = 2.5e-4 (gain 0.8) passes: it rings, but over many steps
     p.permeability_m_per_pa_s = 2.5e-4;
     let r = single::run(&p, Scene::Single, Protocol::Inflation, 1, &mut |_, _| true).unwrap();
-    assert_eq!(r.status_name(), "done", "{:?}", r.reason());
+    assert_eq!(r.status().name(), "done", "{:?}", r.reason());
 }
 
 #[test]

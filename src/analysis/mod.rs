@@ -5,8 +5,10 @@
 pub mod reference;
 pub mod tables;
 
+use crate::record::run_json::LimitsRecord;
 use crate::record::schemas::{FRAMES, SERIES, STATES};
 use crate::record::table::{ColumnDoc, Kind};
+use crate::record::{self, RunRecord, Summary};
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -80,113 +82,87 @@ pub fn run_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(v)
 }
 
-/// run.json of every run as a table: identity, status, cost, summary numbers, limits.
+/// run.json of every run as a table: identity, status, cost, summary numbers, limits. A
+/// run.json that does not read as a record of this version is an error naming it.
 fn runs_table(dir: &Path) -> Result<LazyFrame> {
-    let mut recs = Vec::new();
+    let mut recs: Vec<RunRecord> = Vec::new();
     for d in run_dirs(dir)? {
-        if let Ok(text) = std::fs::read_to_string(d.join("run.json"))
-            && let Ok(v) = serde_json::from_str::<serde_json::Value>(&text)
-        {
-            recs.push(v);
+        let path = d.join(record::RUN_JSON);
+        if path.exists() {
+            recs.push(record::run_json::read(&path)?);
         }
     }
-    // one column of every record, by its path of keys in run.json
-    let at = |path: &[&str]| -> Vec<&serde_json::Value> {
+    let s = |f: fn(&RunRecord) -> Option<String>| -> Vec<Option<String>> {
+        recs.iter().map(f).collect()
+    };
+    let f = |f: fn(&RunRecord) -> Option<f64>| -> Vec<Option<f64>> { recs.iter().map(f).collect() };
+    let b =
+        |f: fn(&RunRecord) -> Option<bool>| -> Vec<Option<bool>> { recs.iter().map(f).collect() };
+    // the summary's and its limits' numbers (null for a run with no summary)
+    let sf = |f: fn(&Summary) -> Option<f64>| -> Vec<Option<f64>> {
         recs.iter()
-            .map(|r| path.iter().fold(r, |v, p| &v[*p]))
+            .map(|r| r.summary.as_ref().and_then(f))
             .collect()
     };
-    let s = |path: &[&str]| -> Vec<Option<String>> {
-        at(path)
-            .into_iter()
-            .map(|v| v.as_str().map(str::to_string))
+    let lf = |f: fn(&LimitsRecord) -> Option<f64>| -> Vec<Option<f64>> {
+        recs.iter()
+            .map(|r| r.summary.as_ref().and_then(|s| f(&s.limits)))
             .collect()
-    };
-    let f =
-        |path: &[&str]| -> Vec<Option<f64>> { at(path).into_iter().map(|v| v.as_f64()).collect() };
-    let b = |path: &[&str]| -> Vec<Option<bool>> {
-        at(path).into_iter().map(|v| v.as_bool()).collect()
     };
     // "k/n": how many of a run's states (the fresh one and every dryness state) were steady
-    let states_steady: Vec<Option<String>> = at(&["summary", "states"])
-        .into_iter()
-        .map(|v| {
-            let st = v.as_array()?;
-            let k = st.iter().filter(|s| s["steady"] == true).count();
-            Some(format!("{k}/{}", st.len()))
-        })
-        .collect();
-    let mut ratio_cols = Vec::new();
-    for l in ["acoustic", "viscous", "spring", "damping", "mass_flux"] {
-        ratio_cols.push(Column::new(
-            format!("dt_over_{l}").into(),
-            f(&["summary", "limits", &format!("{l}_ratio")]),
-        ));
-    }
-    let mut cols = vec![
-        Column::new("run_id".into(), s(&["run_id"])),
-        Column::new("label".into(), s(&["label"])),
-        Column::new("status".into(), s(&["status"])),
-        Column::new("reason".into(), s(&["reason"])),
-        Column::new("monitor".into(), s(&["summary", "monitor"])),
-        Column::new("unstable_step".into(), f(&["summary", "unstable_step"])),
-        Column::new("unstable_t_s".into(), f(&["summary", "unstable_t_s"])),
-        Column::new("unstable_state".into(), f(&["summary", "unstable_state"])),
+    let states_steady = s(|r| {
+        let st = &r.summary.as_ref()?.states;
+        let k = st.iter().filter(|s| s.steady).count();
+        Some(format!("{k}/{}", st.len()))
+    });
+    let col = |name: &str, v: Vec<Option<f64>>| Column::new(name.into(), v);
+    let cols = vec![
+        Column::new("run_id".into(), s(|r| Some(r.run_id.clone()))),
+        Column::new("label".into(), s(|r| Some(r.label.clone()))),
+        Column::new("status".into(), s(|r| Some(r.status.name().into()))),
+        Column::new("reason".into(), s(|r| r.reason.clone())),
+        Column::new("monitor".into(), s(|r| r.summary.as_ref()?.monitor.clone())),
+        col("unstable_step", sf(|s| s.unstable_step.map(|x| x as f64))),
+        col("unstable_t_s", sf(|s| s.unstable_t_s)),
+        col("unstable_state", sf(|s| s.unstable_state.map(|x| x as f64))),
         Column::new("states_steady".into(), states_steady),
-        Column::new("steady".into(), b(&["summary", "steady"])),
-        Column::new(
-            "time_to_steady_s".into(),
-            f(&["summary", "time_to_steady_s"]),
+        Column::new("steady".into(), b(|r| Some(r.summary.as_ref()?.steady))),
+        col("time_to_steady_s", sf(|s| s.time_to_steady_s)),
+        col("mce_percent", sf(|s| s.mce_percent)),
+        col(
+            "mce_fixed_window_percent",
+            sf(|s| s.mce_fixed_window_percent),
         ),
-        Column::new("mce_percent".into(), f(&["summary", "mce_percent"])),
+        Column::new("inflated".into(), b(|r| r.summary.as_ref()?.inflated)),
+        col("mean_pressure_pa", sf(|s| s.mean_pressure_pa)),
+        col("fluid_mass_kg", sf(|s| s.fluid_mass_kg)),
+        col("steps", sf(|s| Some(s.steps as f64))),
+        col("simulated_seconds", sf(|s| s.simulated_seconds)),
+        col("n_wall", sf(|s| Some(s.n_wall as f64))),
+        col("n_fluid", sf(|s| Some(s.n_fluid as f64))),
+        col("wall_seconds", f(|r| Some(r.wall_seconds))),
+        col("cpu_seconds", f(|r| Some(r.cpu_seconds))),
+        col("threads", f(|r| Some(r.threads as f64))),
+        col("flux_number", sf(|s| s.flux_number)),
+        col("dt_s", lf(|l| l.dt_s)),
+        col("limit_acoustic_s", lf(|l| l.acoustic_s)),
+        col("limit_viscous_s", lf(|l| l.viscous_s)),
+        col("limit_spring_s", lf(|l| l.spring_s)),
+        col("limit_damping_s", lf(|l| l.damping_s)),
+        col("limit_mass_flux_s", lf(|l| l.mass_flux_s)),
         Column::new(
-            "mce_fixed_window_percent".into(),
-            f(&["summary", "mce_fixed_window_percent"]),
+            "limit_binding".into(),
+            s(|r| Some(r.summary.as_ref()?.limits.binding.clone())),
         ),
-        Column::new("inflated".into(), b(&["summary", "inflated"])),
-        Column::new(
-            "mean_pressure_pa".into(),
-            f(&["summary", "mean_pressure_pa"]),
-        ),
-        Column::new("fluid_mass_kg".into(), f(&["summary", "fluid_mass_kg"])),
-        Column::new("steps".into(), f(&["summary", "steps"])),
-        Column::new(
-            "simulated_seconds".into(),
-            f(&["summary", "simulated_seconds"]),
-        ),
-        Column::new("n_wall".into(), f(&["summary", "n_wall"])),
-        Column::new("n_fluid".into(), f(&["summary", "n_fluid"])),
-        Column::new("wall_seconds".into(), f(&["wall_seconds"])),
-        Column::new("cpu_seconds".into(), f(&["cpu_seconds"])),
-        Column::new("threads".into(), f(&["threads"])),
-        Column::new("flux_number".into(), f(&["summary", "flux_number"])),
-        Column::new("dt_s".into(), f(&["summary", "limits", "dt_s"])),
-        Column::new(
-            "limit_acoustic_s".into(),
-            f(&["summary", "limits", "acoustic_s"]),
-        ),
-        Column::new(
-            "limit_viscous_s".into(),
-            f(&["summary", "limits", "viscous_s"]),
-        ),
-        Column::new(
-            "limit_spring_s".into(),
-            f(&["summary", "limits", "spring_s"]),
-        ),
-        Column::new(
-            "limit_damping_s".into(),
-            f(&["summary", "limits", "damping_s"]),
-        ),
-        Column::new(
-            "limit_mass_flux_s".into(),
-            f(&["summary", "limits", "mass_flux_s"]),
-        ),
-        Column::new("limit_binding".into(), s(&["summary", "limits", "binding"])),
-        Column::new("dt_ratio".into(), f(&["summary", "limits", "dt_ratio"])),
-        Column::new("flux_gain".into(), f(&["summary", "limits", "flux_gain"])),
-        Column::new("git_rev".into(), s(&["git_rev"])),
+        col("dt_ratio", lf(|l| l.dt_ratio)),
+        col("flux_gain", lf(|l| l.flux_gain)),
+        Column::new("git_rev".into(), s(|r| Some(r.git_rev.clone()))),
+        col("dt_over_acoustic", lf(|l| l.acoustic_ratio)),
+        col("dt_over_viscous", lf(|l| l.viscous_ratio)),
+        col("dt_over_spring", lf(|l| l.spring_ratio)),
+        col("dt_over_damping", lf(|l| l.damping_ratio)),
+        col("dt_over_mass_flux", lf(|l| l.mass_flux_ratio)),
     ];
-    cols.extend(ratio_cols);
     Ok(DataFrame::new(recs.len(), cols).map_err(pe)?.lazy())
 }
 

@@ -3,8 +3,9 @@
 //! written as 6.8e-6 are one value), the scene, protocol, material and recording, plus a schema
 //! version. A changed parameter is a new run; an unchanged one is never simulated again.
 
-use super::resolve::{Protocol, Recording, Scene};
+use super::spec::{Material, Protocol, Recording};
 use crate::model::params::Params;
+use crate::scene::Scene;
 
 /// Bumped whenever the meaning of a record or of a parameter changes.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -13,7 +14,7 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub fn canonical(
     scene: Scene,
     protocol: Protocol,
-    material: &str,
+    material: Material,
     p: &Params,
     rec: &Recording,
 ) -> String {
@@ -36,7 +37,7 @@ pub fn canonical(
 pub fn run_id(
     scene: Scene,
     protocol: Protocol,
-    material: &str,
+    material: Material,
     p: &Params,
     rec: &Recording,
 ) -> String {

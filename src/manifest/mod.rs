@@ -6,8 +6,9 @@
 pub mod id;
 pub mod raw;
 pub mod resolve;
+pub mod spec;
 
-pub use resolve::{Experiment, FrameField, FrameTime, Recording, RunSpec};
+pub use spec::{Experiment, FrameField, FrameTime, Material, Protocol, Recording, RunSpec};
 use std::fmt;
 use std::path::{Path, PathBuf};
 

@@ -4,132 +4,12 @@
 //! canonical id. All problems are reported together.
 
 use super::raw::{Axes, RawManifest, RawValue};
+use super::spec::{Experiment, FrameField, FrameTime, Material, Protocol, Recording, RunSpec};
 use super::{At, Diag, id};
 use crate::model::params::Params;
+use crate::scene::Scene;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-/// What a run simulates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Scene {
-    /// One cell at the origin.
-    Single,
-    /// Two cells along x, the pectin gap apart.
-    Pair,
-    /// Four cells on a 2 x 2 square in the xy plane.
-    Quad,
-}
-
-/// How a run drives its scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Protocol {
-    /// Flux-off relaxation, then inflation to turgor until steady (physics.md 0.5).
-    Inflation,
-    /// Inflation, then every dryness state of `dryness-states` (physics.md 2.12, 0.6).
-    Drying,
-}
-
-impl Scene {
-    /// Every scene, in the order of `NAMES`.
-    pub const ALL: &[Scene] = &[Scene::Single, Scene::Pair, Scene::Quad];
-    pub const NAMES: &[&str] = &["single", "pair", "quad"];
-    pub fn name(self) -> &'static str {
-        Scene::NAMES[self as usize]
-    }
-    pub fn n_cells(self) -> usize {
-        match self {
-            Scene::Single => 1,
-            Scene::Pair => 2,
-            Scene::Quad => 4,
-        }
-    }
-}
-
-impl Protocol {
-    /// Every protocol, in the order of `NAMES`.
-    pub const ALL: &[Protocol] = &[Protocol::Inflation, Protocol::Drying];
-    pub const NAMES: &[&str] = &["inflation", "drying"];
-    pub fn name(self) -> &'static str {
-        Protocol::NAMES[self as usize]
-    }
-}
-
-/// When a particle frame is recorded.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FrameTime {
-    Start,
-    End,
-    /// At the first sample at or after this simulated time [s].
-    At(f64),
-}
-
-/// Extra per-particle fields a frame may hold (x, y, z always).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FrameField {
-    Velocity,
-    Density,
-    Pressure,
-    Mass,
-    SmoothingLength,
-}
-
-impl FrameField {
-    pub const NAMES: &[&str] = &[
-        "velocity",
-        "density",
-        "pressure",
-        "mass",
-        "smoothing_length",
-    ];
-    fn parse(s: &str) -> Option<FrameField> {
-        Some(match s {
-            "velocity" => FrameField::Velocity,
-            "density" => FrameField::Density,
-            "pressure" => FrameField::Pressure,
-            "mass" => FrameField::Mass,
-            "smoothing_length" => FrameField::SmoothingLength,
-            _ => return None,
-        })
-    }
-    pub fn name(self) -> &'static str {
-        FrameField::NAMES[self as usize]
-    }
-}
-
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Recording {
-    pub frames: Vec<FrameTime>,
-    pub fields: Vec<FrameField>,
-}
-
-/// One fully resolved run of the grid.
-#[derive(Clone, Debug)]
-pub struct RunSpec {
-    pub id: String,
-    pub label: String,
-    pub scene: Scene,
-    pub protocol: Protocol,
-    pub material: String,
-    pub params: Params,
-    pub recording: Recording,
-    /// The axis values of this run, canonical text, in axis order (ablation last).
-    pub varying: Vec<(String, String)>,
-    pub ablation: Option<String>,
-}
-
-#[derive(Clone, Debug)]
-pub struct Experiment {
-    pub name: String,
-    pub description: String,
-    pub file: PathBuf,
-    /// Keys that vary across the grid (parameter keys, then "ablation").
-    pub axes: Vec<String>,
-    pub runs: Vec<RunSpec>,
-}
+use std::path::Path;
 
 struct Ctx<'a> {
     file: &'a Path,
@@ -289,14 +169,10 @@ fn check_axes(c: &mut Ctx, axes: &Axes, where_: &str, seen: &mut Vec<String>) ->
             c.err(key, &dotted, "an axis needs at least one value");
             continue;
         }
-        let mut checked = Vec::new();
-        for v in values {
-            let mut scratch = Params::default();
-            match value_text(&v.v, info.unit).and_then(|t| scratch.set(info.key, &t)) {
-                Ok(()) => checked.push((scratch.get(info.key).unwrap_or_default(), v.clone())),
-                Err(e) => c.err(v, &dotted, e),
-            }
-        }
+        let checked = values
+            .iter()
+            .filter_map(|v| canonical(c, info, v, &dotted).map(|t| (t, v.clone())))
+            .collect();
         out.push(Axis {
             key: info.key.to_string(),
             values: checked,
@@ -305,28 +181,81 @@ fn check_axes(c: &mut Ctx, axes: &Axes, where_: &str, seen: &mut Vec<String>) ->
     out
 }
 
-/// One dimension of the grid: a product axis, a zip group, or the ablations.
 /// (key, canonical value) assignments that one point of a dimension makes.
 type Assignments = Vec<(String, String)>;
 
+/// One dimension of the grid: a product axis, a zip group, the ablations or the cases.
 struct Dim {
     /// The assignments of each point along this dimension, and its place in the file.
     points: Vec<(Assignments, At<()>)>,
 }
 
+/// The grid before expansion: its dimensions in order, and the axes they set.
+#[derive(Default)]
+struct Grid {
+    dims: Vec<Dim>,
+    /// Axis names in label order (parameter keys, `scene`, `ablation`, `case`).
+    axes: Vec<String>,
+    /// Parameters already on an axis (an axis may not repeat one).
+    seen: Vec<String>,
+    ablation_names: Vec<String>,
+    case_names: Vec<String>,
+}
+
+/// The base run: what every run of the grid starts from.
+struct Base {
+    scene: Scene,
+    protocol: Protocol,
+    material: Material,
+    params: Params,
+    recording: Recording,
+}
+
+/// One `[[grid.exclude]]` table: (axis, value) conditions, and where it stands.
+type Exclusion<'m> = (Vec<(String, String)>, &'m At<crate::manifest::raw::Entries>);
+
+const TOP: At<()> = At {
+    v: (),
+    line: 1,
+    col: 1,
+};
+
+/// Layer two: checks the mirror struct and expands it into runs (all problems at once).
 pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
     let mut c = Ctx {
         file,
         diags: Vec::new(),
     };
-    let top = At {
-        v: (),
-        line: 1,
-        col: 1,
-    };
-    let name = match &m.name {
+    let name = experiment_name(&mut c, &m);
+    let base = base_run(&mut c, &m);
+    let mut grid = Grid::default();
+    scene_axis(&mut c, &m, &mut grid);
+    product_axes(&mut c, &m, &mut grid);
+    zip_groups(&mut c, &m, &mut grid);
+    ablations(&mut c, &m, &mut grid);
+    cases(&mut c, &m, &mut grid);
+    let excludes = exclusions(&mut c, &m, &grid);
+    if !c.diags.is_empty() {
+        return Err(c.diags);
+    }
+    let runs = expand(&mut c, &grid, &base, &excludes);
+    if !c.diags.is_empty() {
+        return Err(c.diags);
+    }
+    Ok(Experiment {
+        name,
+        description: m.description.unwrap_or_default(),
+        file: file.to_path_buf(),
+        axes: grid.axes,
+        runs,
+    })
+}
+
+/// `name`: required, and safe as a folder name.
+fn experiment_name(c: &mut Ctx, m: &RawManifest) -> String {
+    match &m.name {
         None => {
-            c.err(&top, "name", "missing: every manifest names its experiment");
+            c.err(&TOP, "name", "missing: every manifest names its experiment");
             String::new()
         }
         Some(n)
@@ -344,40 +273,56 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
             String::new()
         }
         Some(n) => n.v.clone(),
-    };
-    let scene = Scene::ALL[choose(&mut c, &m.scene, "base.scene", "scene", Scene::NAMES, "")];
+    }
+}
+
+/// `[base]` and `[recording]`.
+fn base_run(c: &mut Ctx, m: &RawManifest) -> Base {
+    let scene = Scene::ALL[choose(c, &m.scene, "base.scene", "scene", Scene::NAMES, "")];
     let protocol = Protocol::ALL[choose(
-        &mut c,
+        c,
         &m.protocol,
         "base.protocol",
         "protocol",
         Protocol::NAMES,
         "",
     )];
-    choose(
-        &mut c,
+    let material = Material::ALL[choose(
+        c,
         &m.material,
         "base.material",
         "material",
-        &["apple"],
-        "; only `apple` has published parameters (physics.md 4.5)",
-    );
-    let material = "apple".to_string();
-    // base parameters
-    let mut base = Params::default();
+        Material::NAMES,
+        "; only `apple` has published parameters (docs/model.md 4.5)",
+    )];
+    let mut params = Params::default();
     for (k, v) in &m.params {
-        apply(&mut c, &mut base, k, v, "base.params");
+        apply(c, &mut params, k, v, "base.params");
     }
-    // recording
     if let Some(every) = &m.every {
         if every.v < 1 {
             c.err(every, "recording.every", "must be at least 1 step");
         } else {
-            base.sample_every = every.v as usize;
+            params.sample_every = every.v as usize;
         }
     }
+    let recording = Recording {
+        frames: frame_times(c, &m.frames),
+        fields: frame_fields(c, &m.fields),
+    };
+    Base {
+        scene,
+        protocol,
+        material,
+        params,
+        recording,
+    }
+}
+
+/// `recording.frames`: "start", "end" or a time >= 0.
+fn frame_times(c: &mut Ctx, raw: &[At<RawValue>]) -> Vec<FrameTime> {
     let mut frames = Vec::new();
-    for f in &m.frames {
+    for f in raw {
         match &f.v {
             RawValue::Str(s) if s == "start" => frames.push(FrameTime::Start),
             RawValue::Str(s) if s == "end" => frames.push(FrameTime::End),
@@ -401,8 +346,13 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
             ),
         }
     }
+    frames
+}
+
+/// `recording.fields`, each once, in a fixed order (part of the run id).
+fn frame_fields(c: &mut Ctx, raw: &[At<String>]) -> Vec<FrameField> {
     let mut fields = Vec::new();
-    for f in &m.fields {
+    for f in raw {
         match FrameField::parse(&f.v) {
             Some(x) if !fields.contains(&x) => fields.push(x),
             Some(_) => c.err(f, "recording.fields", "listed twice"),
@@ -410,43 +360,49 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                 f,
                 "recording.fields",
                 format!(
-                    "unknown field `{}`; expected one of: {}",
+                    "unknown field `{}`; expected {}",
                     f.v,
-                    FrameField::NAMES.join(", ")
+                    FrameField::expected()
                 ),
             ),
         }
     }
     fields.sort();
-    let recording = Recording { frames, fields };
+    fields
+}
 
-    // grid
-    let mut seen = Vec::new();
-    let mut dims: Vec<Dim> = Vec::new();
-    let mut axes_order: Vec<String> = Vec::new();
-    // `scene` may vary like a parameter: [grid.product] scene = ["single", "pair", "quad"]
-    let (scene_axis, product): (Axes, Axes) =
-        m.product.iter().cloned().partition(|(k, _)| k.v == "scene");
-    for (_, values) in &scene_axis {
+/// `scene` may vary like a parameter: `[grid.product] scene = ["single", "pair", "quad"]`.
+fn scene_axis(c: &mut Ctx, m: &RawManifest, g: &mut Grid) {
+    for (_, values) in m.product.iter().filter(|(k, _)| k.v == "scene") {
         let mut points = Vec::new();
         for v in values {
             match &v.v {
-                RawValue::Str(name) if Scene::NAMES.contains(&name.as_str()) => {
+                RawValue::Str(name) if Scene::parse(name).is_some() => {
                     points.push((vec![("scene".to_string(), name.clone())], v.place()))
                 }
                 _ => c.err(
                     v,
                     "grid.product.scene",
-                    format!("expected one of: {}", Scene::NAMES.join(", ")),
+                    format!("expected {}", Scene::expected()),
                 ),
             }
         }
-        axes_order.push("scene".to_string());
-        dims.push(Dim { points });
+        g.axes.push("scene".to_string());
+        g.dims.push(Dim { points });
     }
-    for axis in check_axes(&mut c, &product, "grid.product", &mut seen) {
-        axes_order.push(axis.key.clone());
-        dims.push(Dim {
+}
+
+/// `[grid.product]`: one dimension per parameter axis.
+fn product_axes(c: &mut Ctx, m: &RawManifest, g: &mut Grid) {
+    let product: Axes = m
+        .product
+        .iter()
+        .filter(|(k, _)| k.v != "scene")
+        .cloned()
+        .collect();
+    for axis in check_axes(c, &product, "grid.product", &mut g.seen) {
+        g.axes.push(axis.key.clone());
+        g.dims.push(Dim {
             points: axis
                 .values
                 .iter()
@@ -454,8 +410,12 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                 .collect(),
         });
     }
+}
+
+/// `[[grid.zip]]`: one dimension per group, its axes varying together.
+fn zip_groups(c: &mut Ctx, m: &RawManifest, g: &mut Grid) {
     for group in &m.zip {
-        let axes = check_axes(&mut c, &group.v, "grid.zip", &mut seen);
+        let axes = check_axes(c, &group.v, "grid.zip", &mut g.seen);
         if axes.is_empty() {
             if group.v.is_empty() {
                 c.err(group, "grid.zip", "an empty zip group");
@@ -476,8 +436,8 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
             );
             continue;
         }
-        axes_order.extend(axes.iter().map(|a| a.key.clone()));
-        dims.push(Dim {
+        g.axes.extend(axes.iter().map(|a| a.key.clone()));
+        g.dims.push(Dim {
             points: (0..n)
                 .map(|i| {
                     let at = &axes[0].values[i].1;
@@ -491,156 +451,195 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
                 .collect(),
         });
     }
-    let mut ablation_names = Vec::new();
-    if !m.ablations.is_empty() {
-        let mut points = Vec::new();
-        for (name, terms) in &m.ablations {
-            let mut assign = vec![("ablation".to_string(), name.v.clone())];
-            for t in terms {
-                match term_key(&t.v) {
-                    Some(k) => assign.push((k.to_string(), "false".to_string())),
-                    None => c.err(
-                        t,
-                        &format!("grid.ablations.{}", name.v),
-                        format!(
-                            "unknown force term `{}`; expected one of: {}",
-                            t.v,
-                            term_names().join(", ")
-                        ),
+}
+
+/// `[grid.ablations]`: one axis `ablation`, each point a set of terms switched off.
+fn ablations(c: &mut Ctx, m: &RawManifest, g: &mut Grid) {
+    if m.ablations.is_empty() {
+        return;
+    }
+    let mut points = Vec::new();
+    for (name, terms) in &m.ablations {
+        let mut assign = vec![("ablation".to_string(), name.v.clone())];
+        for t in terms {
+            match term_key(&t.v) {
+                Some(k) => assign.push((k.to_string(), "false".to_string())),
+                None => c.err(
+                    t,
+                    &format!("grid.ablations.{}", name.v),
+                    format!(
+                        "unknown force term `{}`; expected one of: {}",
+                        t.v,
+                        term_names().join(", ")
                     ),
-                }
+                ),
             }
-            ablation_names.push(name.v.clone());
-            points.push((assign, name.place()));
         }
-        axes_order.push("ablation".to_string());
-        dims.push(Dim { points });
+        g.ablation_names.push(name.v.clone());
+        points.push((assign, name.place()));
     }
-    // named cases: one axis "case", each point its own overrides
-    let mut case_names = Vec::new();
-    if !m.cases.is_empty() {
-        let mut points = Vec::new();
-        for (name, entries) in &m.cases {
-            let here = format!("grid.cases.{}", name.v);
-            if case_names.contains(&name.v) {
-                c.err(name, &here, "a case of this name is already defined");
-            }
-            let mut assign = vec![("case".to_string(), name.v.clone())];
-            for (k, v) in entries {
-                let dotted = format!("{here}.{}", k.v);
-                let named = |names: &[&str]| match &v.v {
-                    RawValue::Str(s) if names.contains(&s.as_str()) => Some(s.clone()),
-                    _ => None,
-                };
-                if k.v == "scene" || k.v == "protocol" {
-                    let names = if k.v == "scene" {
-                        Scene::NAMES
-                    } else {
-                        Protocol::NAMES
-                    };
-                    match named(names) {
-                        Some(s) => assign.push((k.v.clone(), s)),
-                        None => c.err(v, &dotted, format!("expected one of: {}", names.join(", "))),
-                    }
-                    continue;
-                }
-                let Some(info) = param_info(&k.v) else {
-                    c.err(k, &dotted, "unknown parameter (see `harness params`)");
-                    continue;
-                };
-                if axes_order.iter().any(|a| a == info.key) {
-                    c.err(
-                        k,
-                        &dotted,
-                        "already an axis of this grid: a case may not set it too",
-                    );
-                    continue;
-                }
-                let mut scratch = Params::default();
-                match value_text(&v.v, info.unit).and_then(|t| scratch.set(info.key, &t)) {
-                    Ok(()) => assign.push((
-                        info.key.to_string(),
-                        scratch.get(info.key).unwrap_or_default(),
-                    )),
-                    Err(e) => c.err(v, &dotted, e),
-                }
-            }
-            case_names.push(name.v.clone());
-            points.push((assign, name.place()));
+    g.axes.push("ablation".to_string());
+    g.dims.push(Dim { points });
+}
+
+/// `[grid.cases.<name>]`: one axis `case`, each point its own overrides.
+fn cases(c: &mut Ctx, m: &RawManifest, g: &mut Grid) {
+    if m.cases.is_empty() {
+        return;
+    }
+    let mut points = Vec::new();
+    for (name, entries) in &m.cases {
+        let here = format!("grid.cases.{}", name.v);
+        if g.case_names.contains(&name.v) {
+            c.err(name, &here, "a case of this name is already defined");
         }
-        axes_order.push("case".to_string());
-        dims.push(Dim { points });
+        let mut assign = vec![("case".to_string(), name.v.clone())];
+        for (k, v) in entries {
+            if let Some(a) = case_entry(c, &g.axes, &here, k, v) {
+                assign.push(a);
+            }
+        }
+        g.case_names.push(name.v.clone());
+        points.push((assign, name.place()));
     }
-    // exclusions: keys must be axes
-    let mut excludes: Vec<(Vec<(String, String)>, &At<_>)> = Vec::new();
+    g.axes.push("case".to_string());
+    g.dims.push(Dim { points });
+}
+
+/// One override of a case: a parameter, `scene` or `protocol` (none that is already an axis).
+fn case_entry(
+    c: &mut Ctx,
+    axes: &[String],
+    here: &str,
+    k: &At<String>,
+    v: &At<RawValue>,
+) -> Option<(String, String)> {
+    let dotted = format!("{here}.{}", k.v);
+    if k.v == "scene" || k.v == "protocol" {
+        let (known, expected) = if k.v == "scene" {
+            (Scene::NAMES, Scene::expected())
+        } else {
+            (Protocol::NAMES, Protocol::expected())
+        };
+        return match &v.v {
+            RawValue::Str(s) if known.contains(&s.as_str()) => Some((k.v.clone(), s.clone())),
+            _ => {
+                c.err(v, &dotted, format!("expected {expected}"));
+                None
+            }
+        };
+    }
+    let Some(info) = param_info(&k.v) else {
+        c.err(k, &dotted, "unknown parameter (see `harness params`)");
+        return None;
+    };
+    if axes.iter().any(|a| a == info.key) {
+        c.err(
+            k,
+            &dotted,
+            "already an axis of this grid: a case may not set it too",
+        );
+        return None;
+    }
+    canonical(c, info, v, &dotted).map(|t| (info.key.to_string(), t))
+}
+
+/// The canonical text of a manifest value of parameter `info` (as `Params::get` gives it back).
+fn canonical(
+    c: &mut Ctx,
+    info: crate::model::params::ParamInfo,
+    v: &At<RawValue>,
+    dotted: &str,
+) -> Option<String> {
+    let mut scratch = Params::default();
+    match value_text(&v.v, info.unit).and_then(|t| scratch.set(info.key, &t)) {
+        Ok(()) => Some(scratch.get(info.key).unwrap_or_default()),
+        Err(e) => {
+            c.err(v, dotted, e);
+            None
+        }
+    }
+}
+
+/// `[[grid.exclude]]`: each table's conditions; every key must be an axis of the grid.
+fn exclusions<'m>(c: &mut Ctx, m: &'m RawManifest, g: &Grid) -> Vec<Exclusion<'m>> {
+    let mut excludes = Vec::new();
     for e in &m.exclude {
         let mut conds = Vec::new();
         for (k, v) in &e.v {
-            if k.v == "scene" {
-                match &v.v {
-                    RawValue::Str(name) if axes_order.iter().any(|a| a == "scene") => {
-                        conds.push(("scene".to_string(), name.clone()))
-                    }
-                    _ => c.err(
-                        v,
-                        "grid.exclude.scene",
-                        "the scene is not an axis of this grid, or this is not a scene name",
-                    ),
-                }
-                continue;
-            }
-            // the named axes: a value must be one of their names
-            let named = [
-                (
-                    "case",
-                    &case_names,
-                    "not the name of a case in [grid.cases]",
-                ),
-                (
-                    "ablation",
-                    &ablation_names,
-                    "not the name of an ablation in [grid.ablations]",
-                ),
-            ];
-            if let Some((axis, names, bad)) = named.iter().find(|n| k.v == n.0) {
-                match &v.v {
-                    RawValue::Str(s) if names.contains(s) => {
-                        conds.push((axis.to_string(), s.clone()))
-                    }
-                    _ => c.err(v, &format!("grid.exclude.{axis}"), *bad),
-                }
-                continue;
-            }
-            let Some(info) = param_info(&k.v) else {
-                c.err(k, &format!("grid.exclude.{}", k.v), "unknown parameter");
-                continue;
-            };
-            if !axes_order.iter().any(|a| a == info.key) {
-                c.err(
-                    k,
-                    &format!("grid.exclude.{}", k.v),
-                    "not an axis of this grid: exclusions match axis values",
-                );
-                continue;
-            }
-            let mut scratch = Params::default();
-            match value_text(&v.v, info.unit).and_then(|t| scratch.set(info.key, &t)) {
-                Ok(()) => conds.push((
-                    info.key.to_string(),
-                    scratch.get(info.key).unwrap_or_default(),
-                )),
-                Err(err) => c.err(v, &format!("grid.exclude.{}", k.v), err),
+            if let Some(cond) = exclusion_condition(c, g, k, v) {
+                conds.push(cond);
             }
         }
         excludes.push((conds, e));
     }
-    if !c.diags.is_empty() {
-        return Err(c.diags);
-    }
+    excludes
+}
 
-    // expansion: the Cartesian product of the dimensions, in order
+/// One (axis, value) condition of an exclusion.
+fn exclusion_condition(
+    c: &mut Ctx,
+    g: &Grid,
+    k: &At<String>,
+    v: &At<RawValue>,
+) -> Option<(String, String)> {
+    let dotted = format!("grid.exclude.{}", k.v);
+    if k.v == "scene" {
+        return match &v.v {
+            RawValue::Str(name) if g.axes.iter().any(|a| a == "scene") => {
+                Some(("scene".to_string(), name.clone()))
+            }
+            _ => {
+                c.err(
+                    v,
+                    "grid.exclude.scene",
+                    "the scene is not an axis of this grid, or this is not a scene name",
+                );
+                None
+            }
+        };
+    }
+    // the named axes: a value must be one of their names
+    let named = [
+        (
+            "case",
+            &g.case_names,
+            "not the name of a case in [grid.cases]",
+        ),
+        (
+            "ablation",
+            &g.ablation_names,
+            "not the name of an ablation in [grid.ablations]",
+        ),
+    ];
+    if let Some((axis, names, bad)) = named.iter().find(|n| k.v == n.0) {
+        return match &v.v {
+            RawValue::Str(s) if names.contains(s) => Some((axis.to_string(), s.clone())),
+            _ => {
+                c.err(v, &format!("grid.exclude.{axis}"), *bad);
+                None
+            }
+        };
+    }
+    let Some(info) = param_info(&k.v) else {
+        c.err(k, &dotted, "unknown parameter");
+        return None;
+    };
+    if !g.axes.iter().any(|a| a == info.key) {
+        c.err(
+            k,
+            &dotted,
+            "not an axis of this grid: exclusions match axis values",
+        );
+        return None;
+    }
+    canonical(c, info, v, &dotted).map(|t| (info.key.to_string(), t))
+}
+
+/// Every combination of the dimensions' points, in order (the last dimension fastest).
+fn combinations(dims: &[Dim]) -> Vec<Vec<usize>> {
     let mut combos: Vec<Vec<usize>> = vec![vec![]];
-    for d in &dims {
+    for d in dims {
         combos = combos
             .into_iter()
             .flat_map(|prefix| {
@@ -652,21 +651,27 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
             })
             .collect();
     }
+    combos
+}
+
+/// The runs of the grid: every combination not excluded, checked, with its id (a duplicate id
+/// is an error, and so is an exclusion that matches nothing).
+fn expand(c: &mut Ctx, g: &Grid, base: &Base, excludes: &[Exclusion]) -> Vec<RunSpec> {
     let mut runs: Vec<RunSpec> = Vec::new();
     let mut ids: BTreeMap<String, usize> = BTreeMap::new();
     let mut used_excludes = vec![false; excludes.len()];
-    for combo in combos {
+    for combo in combinations(&g.dims) {
         let assigns: Vec<&(String, String)> = combo
             .iter()
             .enumerate()
-            .flat_map(|(d, &i)| dims[d].points[i].0.iter())
+            .flat_map(|(d, &i)| g.dims[d].points[i].0.iter())
             .collect();
         let place = combo
             .iter()
             .enumerate()
-            .map(|(d, &i)| dims[d].points[i].1.clone())
+            .map(|(d, &i)| g.dims[d].points[i].1.clone())
             .next_back()
-            .unwrap_or(top.clone());
+            .unwrap_or(TOP);
         let value_of = |key: &str| {
             assigns
                 .iter()
@@ -682,58 +687,26 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
             used_excludes[ei] = true;
             continue;
         }
-        let mut p = base.clone();
-        let mut ablation = None;
-        let (mut scene, mut protocol) = (scene, protocol);
-        for (k, v) in &assigns {
-            if k == "ablation" {
-                ablation = Some(v.clone());
-            } else if k == "case" {
-                // names the run; its overrides follow as assignments of their own
-            } else if k == "scene" {
-                scene = Scene::ALL[Scene::NAMES.iter().position(|n| n == v).unwrap_or(0)];
-            } else if k == "protocol" {
-                protocol = Protocol::ALL[Protocol::NAMES.iter().position(|n| n == v).unwrap_or(0)];
-            } else if let Err(e) = p.set(k, v) {
-                c.err(&place, k, e);
-            }
-        }
-        for e in p.validate() {
-            c.err(
-                &place,
-                "grid",
-                format!("in the run {}: {e}", label_of(&axes_order, &assigns)),
-            );
-        }
-        let varying: Vec<(String, String)> = axes_order
+        let label = label_of(&g.axes, &assigns);
+        let spec = run_of(c, base, &assigns, &place, &label);
+        let varying: Vec<(String, String)> = g
+            .axes
             .iter()
             .filter_map(|k| value_of(k).map(|v| (k.clone(), v)))
             .collect();
-        let id = id::run_id(scene, protocol, &material, &p, &recording);
-        if let Some(&other) = ids.get(&id) {
+        if let Some(&other) = ids.get(&spec.id) {
             c.err(
                 &place,
                 "grid",
                 format!(
-                    "duplicate run: {} is the same run as {} (id {id})",
-                    label_of(&axes_order, &assigns),
-                    runs[other].label
+                    "duplicate run: {label} is the same run as {} (id {})",
+                    runs[other].label, spec.id
                 ),
             );
             continue;
         }
-        ids.insert(id.clone(), runs.len());
-        runs.push(RunSpec {
-            id,
-            label: label_of(&axes_order, &assigns),
-            scene,
-            protocol,
-            material: material.clone(),
-            params: p,
-            recording: recording.clone(),
-            varying,
-            ablation,
-        });
+        ids.insert(spec.id.clone(), runs.len());
+        runs.push(RunSpec { varying, ..spec });
     }
     for (i, used) in used_excludes.iter().enumerate() {
         if !used {
@@ -741,45 +714,50 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
         }
     }
     if runs.is_empty() && c.diags.is_empty() {
-        c.err(&top, "grid", "the grid has no runs left");
+        c.err(&TOP, "grid", "the grid has no runs left");
     }
-    if !c.diags.is_empty() {
-        return Err(c.diags);
-    }
-    Ok(Experiment {
-        name,
-        description: m.description.unwrap_or_default(),
-        file: file.to_path_buf(),
-        axes: axes_order,
-        runs,
-    })
+    runs
 }
 
-impl RunSpec {
-    /// A one-run experiment's run from parameters alone (`harness simulate`).
-    pub fn from_params(params: Params, recording: Recording) -> RunSpec {
-        RunSpec::with_scene(params, Scene::Single, Protocol::Inflation, recording)
-    }
-
-    /// A one-run experiment's run of a given scene and protocol.
-    pub fn with_scene(
-        params: Params,
-        scene: Scene,
-        protocol: Protocol,
-        recording: Recording,
-    ) -> RunSpec {
-        let material = "apple".to_string();
-        RunSpec {
-            id: id::run_id(scene, protocol, &material, &params, &recording),
-            label: "base".into(),
-            scene,
-            protocol,
-            material,
-            params,
-            recording,
-            varying: Vec::new(),
-            ablation: None,
+/// The run of one combination: the base with the combination's assignments, validated, with
+/// its id (`varying` is left for the caller).
+fn run_of(
+    c: &mut Ctx,
+    base: &Base,
+    assigns: &[&(String, String)],
+    place: &At<()>,
+    label: &str,
+) -> RunSpec {
+    let mut p = base.params.clone();
+    let mut ablation = None;
+    let (mut scene, mut protocol) = (base.scene, base.protocol);
+    for (k, v) in assigns {
+        match k.as_str() {
+            "ablation" => ablation = Some(v.clone()),
+            // names the run; its overrides follow as assignments of their own
+            "case" => {}
+            "scene" => scene = Scene::parse(v).expect("a checked scene name"),
+            "protocol" => protocol = Protocol::parse(v).expect("a checked protocol name"),
+            _ => {
+                if let Err(e) = p.set(k, v) {
+                    c.err(place, k, e);
+                }
+            }
         }
+    }
+    for e in p.validate() {
+        c.err(place, "grid", format!("in the run {label}: {e}"));
+    }
+    RunSpec {
+        id: id::run_id(scene, protocol, base.material, &p, &base.recording),
+        label: label.to_string(),
+        scene,
+        protocol,
+        material: base.material,
+        params: p,
+        recording: base.recording.clone(),
+        varying: Vec::new(),
+        ablation,
     }
 }
 

@@ -1,4 +1,4 @@
-//! The inflation protocol (seed section 3.2.3; physics.md 0.5, 2.11, 2.15): a flux-off relaxation
+//! The inflation protocol (seed section 3.2.3; docs/model.md 0.5, 2.11, 2.15): a flux-off relaxation
 //! that lets the shell placement settle, then the reference density is calibrated, then water
 //! enters through the wall, dM/dt = rho_0 L_p A (pi - P), until the cell is steady (or the time
 //! runs out). Samples of the time series go to an observer (the caller records them); the MCE and
@@ -8,6 +8,7 @@ use crate::model::measure::{self, Shape, hoop};
 use crate::model::monitors::Thresholds;
 use crate::model::params::Rho0Mode;
 use crate::model::sph;
+pub use crate::model::status::Status;
 use crate::model::steady::{SteadyTest, WindowSample};
 use crate::model::system::System;
 use crate::model::watch::Watch;
@@ -82,36 +83,6 @@ pub struct Sample {
     pub min_fluid_distance_m: f64,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
-pub enum Status {
-    Done,
-    /// A monitor saw the run go wrong (monitors.rs).
-    Unstable {
-        monitor: String,
-        detail: String,
-        step: u64,
-        t_s: f64,
-        /// The state it happened in (0: the inflation to fresh).
-        state: usize,
-    },
-    /// A state used up its step or wall-clock budget (`state-step-budget`, `state-wall-budget`).
-    BudgetExceeded {
-        /// `steps` or `wall_clock`.
-        budget: String,
-        detail: String,
-        step: u64,
-        t_s: f64,
-        state: usize,
-    },
-    /// The observer asked to stop (an interrupt).
-    Stopped {
-        reason: String,
-        step: u64,
-        t_s: f64,
-    },
-}
-
 /// Window means of the last steady window (or of the last window when never steady).
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Summary {
@@ -151,7 +122,7 @@ pub struct Outcome {
     pub fixed_window: Option<Summary>,
 }
 
-/// Sets the EOS reference density from the current summation densities (physics.md 2.3) and the
+/// Sets the EOS reference density from the current summation densities (docs/model.md 2.3) and the
 /// h-update reference volumes; returns the cell's flux-law rho_0.
 pub fn calibrate(sys: &mut System, mode: Rho0Mode, rho_nominal: f64) -> Vec<f64> {
     let mut out = Vec::new();

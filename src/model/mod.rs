@@ -24,6 +24,7 @@ pub mod rng;
 pub mod smoothing;
 pub mod sph;
 pub mod state;
+pub mod status;
 pub mod steady;
 pub mod system;
 pub mod topology;

@@ -1,9 +1,9 @@
-//! Model parameters: the apple cell of seed Table 1 (physics.md 4.1) and every [CHOICE] /
-//! critical switch of physics.md this model touches, each with its unit and documented default.
+//! Model parameters: the apple cell of seed Table 1 (docs/model.md 4.1) and every [CHOICE] /
+//! critical switch of docs/model.md this model touches, each with its unit and documented default.
 //!
 //! One table (the `params!` invocation below) defines the struct field (unit in the name), the
 //! key used on the command line (`--key`) and in manifests, the unit shown in `--help`, the
-//! default and the doc line. Derived quantities (physics.md 4.2) live in [`crate::model::derived`]
+//! default and the doc line. Derived quantities (docs/model.md 4.2) live in [`crate::model::derived`]
 //! and are always computed from these, never typed in.
 
 use std::fmt;
@@ -15,6 +15,10 @@ pub trait ParamValue: Sized + Clone {
     /// The values an enumerated parameter accepts (empty for numbers).
     fn choices() -> &'static [&'static str] {
         &[]
+    }
+    /// Whether the value is a list (its text a comma-separated list).
+    fn is_list() -> bool {
+        false
     }
 }
 
@@ -92,6 +96,9 @@ impl ParamValue for Vec<f64> {
         }
         Ok(v)
     }
+    fn is_list() -> bool {
+        true
+    }
     fn show(&self) -> String {
         self.iter()
             .map(|x| format!("{x}"))
@@ -133,7 +140,7 @@ macro_rules! choice_enum {
 }
 
 choice_enum!(
-    /// SPH kernel (physics.md 2.1).
+    /// SPH kernel (docs/model.md 2.1).
     KernelKind {
         /// Cubic B-spline, alpha = 1/(pi h^3), support 2h.
         CubicSpline = "cubic_spline",
@@ -143,11 +150,11 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// How the EOS reference density is set (physics.md 2.3, critical for the MCE).
+    /// How the EOS reference density is set (docs/model.md 2.3, critical for the MCE).
     Rho0Mode {
         /// rho_0 = the density implied by the initial fluid mass in the 75 um sphere (1000 kg/m^3).
         Nominal = "nominal",
-        /// rho_0 = mass-weighted mean summation density after the flux-off relaxation (physics.md 0.5 item 2).
+        /// rho_0 = mass-weighted mean summation density after the flux-off relaxation (docs/model.md 0.5 item 2).
         Calibrated = "calibrated",
         /// rho_0,i = each particle's own density after the relaxation (hides the boundary deficit).
         PerParticle = "per_particle",
@@ -155,7 +162,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Where the smoothing length comes from (physics.md 0.8: a resolution study must say).
+    /// Where the smoothing length comes from (docs/model.md 0.8: a resolution study must say).
     HScaling {
         /// h = `smoothing-length` at every resolution (the paper's Fig. 5: then a resolution study is the h study in disguise).
         Fixed = "fixed",
@@ -165,7 +172,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Kernel gradient of the SPH pressure force (physics.md 0.8).
+    /// Kernel gradient of the SPH pressure force (docs/model.md 0.8).
     KernelGradient {
         /// grad_i W_ij as it is (the seed's model).
         Standard = "standard",
@@ -175,7 +182,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Wall spring constant from G and t (physics.md 2.6, critical).
+    /// Wall spring constant from G and t (docs/model.md 2.6, critical).
     SpringModel {
         /// Option A: triangular network, k_s = 4 G t / sqrt(3).
         Triangular = "triangular",
@@ -187,7 +194,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Pairwise wall damping form (physics.md 2.7).
+    /// Pairwise wall damping form (docs/model.md 2.7).
     DampingModel {
         /// F_k = -gamma sum_j (v_k - v_j).
         Full = "full",
@@ -197,7 +204,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// How the wall damping is integrated (physics.md 2.14, 0.5 item 3).
+    /// How the wall damping is integrated (docs/model.md 2.14, 0.5 item 3).
     DampingIntegration {
         /// As a force in the explicit kick: stable only for dt < m_w / (lambda_max gamma).
         Explicit = "explicit",
@@ -207,7 +214,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// The spatial pattern of the rest-length contraction multiplier xi (physics.md 0.7).
+    /// The spatial pattern of the rest-length contraction multiplier xi (docs/model.md 0.7).
     WcField {
         /// Seeded Gaussian-smoothed white noise of length `wc-correlation`, mapped to a lognormal of mean 1 and spread `wc-spread` (0: uniform).
         Correlated = "correlated",
@@ -217,7 +224,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Wall-wall self-contact repulsion of a cell (physics.md 2.17, 0.7).
+    /// Wall-wall self-contact repulsion of a cell (docs/model.md 2.17, 0.7).
     WallWallMode {
         /// On whenever the contraction is heterogeneous (correlated with spread > 0, or patchy) and on.
         Auto = "auto",
@@ -227,7 +234,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// How a dryness state is imposed (physics.md 2.12).
+    /// How a dryness state is imposed (docs/model.md 2.12).
     DryingProtocol {
         /// Protocol A: drain through the wall at the L_p law with a constant drive until M = M_fresh X/X0, then relax with the flux off.
         PrescribedMass = "prescribed_mass",
@@ -237,7 +244,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// The fresh fluid mass M_fresh that X/X0 = M / M_fresh refers to (physics.md 2.12).
+    /// The fresh fluid mass M_fresh that X/X0 = M / M_fresh refers to (docs/model.md 2.12).
     FreshMass {
         /// The fluid mass at the end of inflation (the turgid fresh state).
         Inflated = "inflated",
@@ -247,7 +254,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// What the EOS does with fluid in tension (physics.md 0.6 item 4).
+    /// What the EOS does with fluid in tension (docs/model.md 0.6 item 4).
     FluidTension {
         /// P = K (rho/rho_0 - 1) as it is, negative below rho_0 (the fluid may pull on the wall).
         Allow = "allow",
@@ -257,7 +264,7 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Reading of the wall contraction term (physics.md 2.9).
+    /// Reading of the wall contraction term (docs/model.md 2.9).
     WcModel {
         /// WC-1: rest lengths shrink by beta_wc (1 - X/X0) (capped at 0.8).
         RestLength = "rest_length",
@@ -267,9 +274,9 @@ choice_enum!(
 );
 
 choice_enum!(
-    /// Smoothing-length evolution (physics.md 2.13, 0.6 item 7).
+    /// Smoothing-length evolution (docs/model.md 2.13, 0.6 item 7).
     HUpdate {
-        /// h stays at h_0 (what the prototype's sensitivity studies used, physics.md 0.8).
+        /// h stays at h_0 (what the prototype's sensitivity studies used, docs/model.md 0.8).
         Off = "off",
         /// h_i = h_0 ((m_i/rho_i) / (m_i0/rho_i0))^(1/3) per particle.
         PerParticle = "per_particle",
@@ -287,6 +294,8 @@ pub struct ParamInfo {
     pub doc: &'static str,
     /// Accepted values of an enumerated parameter (empty for numbers).
     pub choices: &'static [&'static str],
+    /// Whether the value is a list of numbers ("1, 0.9, 0.8").
+    pub list: bool,
 }
 
 macro_rules! params {
@@ -311,6 +320,7 @@ macro_rules! params {
                     unit: $unit,
                     doc: concat!($($doc),+),
                     choices: <$ty as ParamValue>::choices(),
+                    list: <$ty as ParamValue>::is_list(),
                 },)+]
             }
 
@@ -372,92 +382,92 @@ params! {
     turgor_pa: f64 = 200e3, "turgor", "Pa";
     /// Osmotic pressure pi that drives inflation (the seed: -pi = -P_T) [SEED Table 1].
     osmotic_pa: f64 = 200e3, "osmotic-pressure", "Pa";
-    /// Wall permeability L_p in dM/dt = rho_0 L_p A (pi - P) [SEED Table 1; units physics.md 2.11].
+    /// Wall permeability L_p in dM/dt = rho_0 L_p A (pi - P) [SEED Table 1; units docs/model.md 2.11].
     permeability_m_per_pa_s: f64 = 2.5e-6, "permeability", "m/(Pa s)";
     /// Cell fluid compression modulus K of P = K (rho/rho_0 - 1) [SEED Table 1].
     compression_modulus_pa: f64 = 20e6, "compression-modulus", "Pa";
-    /// Wall-fluid LJ attraction strength f_0^a (printed N/m; N m in this force law, physics.md 2.5) [SEED Table 1].
+    /// Wall-fluid LJ attraction strength f_0^a (printed N/m; N m in this force law, docs/model.md 2.5) [SEED Table 1].
     lj_attraction_n_m: f64 = 1e-11, "lj-attraction", "N m";
     /// Wall-fluid LJ repulsion strength f_0^r (printed N/m; N m in this force law) [SEED Table 1].
     lj_repulsion_n_m: f64 = 5e-12, "lj-repulsion", "N m";
     /// Wall bending stiffness k_b of E = k_b (phi - phi_0)^2 / 2 per mesh edge [SEED Table 1].
     bending_n_m_per_rad: f64 = 1e-10, "bending-stiffness", "N m/rad";
-    /// Wall contraction coefficient k_wc, used by the normal-pressure reading (physics.md 2.9) [SEED Table 1].
+    /// Wall contraction coefficient k_wc, used by the normal-pressure reading (docs/model.md 2.9) [SEED Table 1].
     contraction_coefficient_pa: f64 = 1e4, "contraction-coefficient", "Pa";
 
-    // ---- choices of physics.md ------------------------------------------------------------
-    /// SPH kernel: cubic_spline (default, physics.md 2.1) or wendland.
+    // ---- choices of docs/model.md ------------------------------------------------------------
+    /// SPH kernel: cubic_spline (default, docs/model.md 2.1) or wendland.
     kernel: KernelKind = KernelKind::CubicSpline, "kernel", "-";
-    /// How h is set: fixed (`smoothing-length`) or neighbours (scaled with the fluid spacing, so the neighbour count stays) [CHOICE physics.md 0.8].
+    /// How h is set: fixed (`smoothing-length`) or neighbours (scaled with the fluid spacing, so the neighbour count stays) [CHOICE docs/model.md 0.8].
     smoothing_length_scaling: HScaling = HScaling::Fixed, "smoothing-length-scaling", "-";
-    /// h over the fluid placement spacing under `smoothing-length-scaling = neighbours` (0.8954 gives 6.8 um, about 18 neighbours, at 2067 / 3082; physics.md 0.8).
+    /// h over the fluid placement spacing under `smoothing-length-scaling = neighbours` (0.8954 gives 6.8 um, about 18 neighbours, at 2067 / 3082; docs/model.md 0.8).
     h_factor: f64 = 0.8954, "h-factor", "-";
-    /// Kernel gradient of the pressure force: standard (the seed's) or renormalised, whose consistency does not hinge on the neighbour count (physics.md 0.8: the MCE minimum at 6.8 um is a cancellation) [CHOICE].
+    /// Kernel gradient of the pressure force: standard (the seed's) or renormalised, whose consistency does not hinge on the neighbour count (docs/model.md 0.8: the MCE minimum at 6.8 um is a cancellation) [CHOICE].
     kernel_gradient: KernelGradient = KernelGradient::Standard, "kernel-gradient", "-";
-    /// EOS reference density: calibrated after the relaxation (default), nominal or per_particle (physics.md 2.3).
+    /// EOS reference density: calibrated after the relaxation (default), nominal or per_particle (docs/model.md 2.3).
     rho0_mode: Rho0Mode = Rho0Mode::Calibrated, "rho0-mode", "-";
-    /// Spring constant from G and t: triangular (A, default), shear (B) or young (C) (physics.md 2.6).
+    /// Spring constant from G and t: triangular (A, default), shear (B) or young (C) (docs/model.md 2.6).
     spring_model: SpringModel = SpringModel::Triangular, "spring-model", "-";
-    /// Damping form: full relative velocity (default) or along_bond (physics.md 2.7).
+    /// Damping form: full relative velocity (default) or along_bond (docs/model.md 2.7).
     damping_model: DampingModel = DampingModel::Full, "damping-model", "-";
-    /// Damping integration: explicit (a force in the kick) or pairwise_exact (exact per bond, no damping limit on dt) (physics.md 2.14).
+    /// Damping integration: explicit (a force in the kick) or pairwise_exact (exact per bond, no damping limit on dt) (docs/model.md 2.14).
     damping_integration: DampingIntegration = DampingIntegration::PairwiseExact, "damping-integration", "-";
-    /// Wall contraction reading: rest_length (WC-1, default) or normal_pressure (WC-3) (physics.md 2.9).
+    /// Wall contraction reading: rest_length (WC-1, default) or normal_pressure (WC-3) (docs/model.md 2.9).
     wc_model: WcModel = WcModel::RestLength, "wc-model", "-";
-    /// Contraction strain per unit of moisture lost, beta_wc in eps = beta (1 - X/X0) (physics.md 0.6 item 2).
+    /// Contraction strain per unit of moisture lost, beta_wc in eps = beta (1 - X/X0) (docs/model.md 0.6 item 2).
     wc_beta: f64 = 0.4, "wc-beta", "-";
-    /// Pattern of the contraction multiplier over the wall: correlated (default) or patchy (physics.md 0.7).
+    /// Pattern of the contraction multiplier over the wall: correlated (default) or patchy (docs/model.md 0.7).
     wc_field: WcField = WcField::Correlated, "wc-field", "-";
-    /// Relative standard deviation sigma_wc of the lognormal contraction multiplier (0: uniform contraction, the ablation) (physics.md 0.7).
+    /// Relative standard deviation sigma_wc of the lognormal contraction multiplier (0: uniform contraction, the ablation) (docs/model.md 0.7).
     wc_spread: f64 = 0.5, "wc-spread", "-";
-    /// Correlation length l_wc of the contraction field (Gaussian smoothing length), and the cap radius of the patchy field (physics.md 0.7).
+    /// Correlation length l_wc of the contraction field (Gaussian smoothing length), and the cap radius of the patchy field (docs/model.md 0.7).
     wc_correlation_m: f64 = 25e-6, "wc-correlation", "m";
-    /// Seed of the contraction field (report it; run at least 3 for a curve, physics.md 0.7).
+    /// Seed of the contraction field (report it; run at least 3 for a curve, docs/model.md 0.7).
     wc_seed: u64 = 1, "wc-seed", "-";
     /// Number of caps of the patchy field.
     wc_patches: usize = 6, "wc-patches", "-";
-    /// How many times more the caps of the patchy field contract (physics.md 0.7: 3).
+    /// How many times more the caps of the patchy field contract (docs/model.md 0.7: 3).
     wc_patch_factor: f64 = 3.0, "wc-patch-factor", "-";
-    /// Wall-wall self-contact repulsion: auto (on when the contraction is heterogeneous), on or off (physics.md 2.17, 0.7).
+    /// Wall-wall self-contact repulsion: auto (on when the contraction is heterogeneous), on or off (docs/model.md 2.17, 0.7).
     wall_wall: WallWallMode = WallWallMode::Auto, "wall-wall", "-";
-    /// Range of the wall-wall repulsion as a fraction of the current mean rest length (physics.md 0.7).
+    /// Range of the wall-wall repulsion as a fraction of the current mean rest length (docs/model.md 0.7).
     wall_wall_range: f64 = 0.5, "wall-wall-range", "rest lengths";
-    /// EOS in tension: allow (default) or clamp P >= 0 (physics.md 0.6 item 4).
+    /// EOS in tension: allow (default) or clamp P >= 0 (docs/model.md 0.6 item 4).
     fluid_tension: FluidTension = FluidTension::Allow, "fluid-tension", "-";
 
-    // ---- aggregates (physics.md 2.10, 2.16) -------------------------------------------------
+    // ---- aggregates (docs/model.md 2.10, 2.16) -------------------------------------------------
     /// Initial pectin-layer gap t_p between neighbouring cells [SEED Table 1].
     pectin_gap_m: f64 = 8e-6, "pectin-gap", "m";
     /// Pectin spring constant k_p [SEED Table 1].
     pectin_stiffness_n_per_m: f64 = 1.0, "pectin-stiffness", "N/m";
-    /// Pectin pairs are chosen within t_p + this many mean wall edges (physics.md 2.10: d_pair = t_p + l_w).
+    /// Pectin pairs are chosen within t_p + this many mean wall edges (docs/model.md 2.10: d_pair = t_p + l_w).
     pectin_pair_range_edges: f64 = 1.0, "pectin-pair-range", "mean edges";
     /// Cell-cell LJ strength f_0^c [SEED Table 1; N m in this force law].
     lj_cell_cell_n_m: f64 = 1e-10, "lj-cell-cell", "N m";
     /// Cell-cell LJ range r_0c as a fraction of the pectin gap t_p (seed: 1/2). A vertex-vertex
     /// repulsion shorter than 1.4 x the largest mesh-hole circumradius lets a wall particle slip
-    /// through the other cell's wall (the wall-fluid rule of physics.md 0.5 item 1); set-up warns.
+    /// through the other cell's wall (the wall-fluid rule of docs/model.md 0.5 item 1); set-up warns.
     cell_cell_r0_gap: f64 = 0.5, "cell-cell-r0", "t_p";
     /// Switch off the pectin springs (ablation).
     term_pectin: bool = true, "term-pectin", "-";
     /// Switch off the cell-cell LJ repulsion (ablation).
     term_cell_cell: bool = true, "term-cell-cell", "-";
 
-    /// First (repulsive) LJ exponent n1 (physics.md 2.5).
+    /// First (repulsive) LJ exponent n1 (docs/model.md 2.5).
     lj_n1: usize = 12, "lj-n1", "-";
-    /// Second (attractive) LJ exponent n2 (physics.md 2.5).
+    /// Second (attractive) LJ exponent n2 (docs/model.md 2.5).
     lj_n2: usize = 6, "lj-n2", "-";
-    /// Wall-fluid LJ r_0 as a multiple of the measured mean wall-bond length (physics.md 0.5 item 1).
+    /// Wall-fluid LJ r_0 as a multiple of the measured mean wall-bond length (docs/model.md 0.5 item 1).
     wall_fluid_r0_edges: f64 = 1.0, "wall-fluid-r0", "mean edges";
     /// Scale the wall-fluid LJ strengths by (2067 / N_w)^(3/2), i.e. with the cube of the wall's
     /// edge length, so a coarse wall's barrier holds turgor as the paper's 2067-particle wall does
     /// (the published f_0 let fluid through the larger holes of a 500-particle wall).
     lj_resolution_scaling: bool = false, "lj-resolution-scaling", "-";
-    /// Wall-fluid attraction cut-off as a multiple of r_0 (physics.md 2.5).
+    /// Wall-fluid attraction cut-off as a multiple of r_0 (docs/model.md 2.5).
     attraction_cutoff_r0: f64 = 2.0, "attraction-cutoff", "r_0";
-    /// Smoothing-length update: off (default, physics.md 0.8), per_particle or uniform (physics.md 2.13).
+    /// Smoothing-length update: off (default, docs/model.md 0.8), per_particle or uniform (docs/model.md 2.13).
     h_update: HUpdate = HUpdate::Off, "h-update", "-";
-    /// Viscosity singularity guard eta^2 as a fraction of h_ij^2 (physics.md 2.4).
+    /// Viscosity singularity guard eta^2 as a fraction of h_ij^2 (docs/model.md 2.4).
     viscosity_eta2: f64 = 0.01, "viscosity-eta2", "h^2";
     /// Switch off the SPH pressure term (ablation).
     term_pressure: bool = true, "term-pressure", "-";
@@ -475,43 +485,43 @@ params! {
     term_contraction: bool = true, "term-contraction", "-";
 
     // ---- time integration and protocol -----------------------------------------------------
-    /// Time step of the kick-drift-kick leapfrog (physics.md 2.14, 0.5 item 3). 4 ns is 0.33 of the
+    /// Time step of the kick-drift-kick leapfrog (docs/model.md 2.14, 0.5 item 3). 4 ns is 0.33 of the
     /// acoustic and spring limits of the apple cell; it needs the exact damping (the explicit
-    /// damping limit is 1.8 ns, where physics.md's 1 ns default came from).
+    /// damping limit is 1.8 ns, where docs/model.md's 1 ns default came from).
     dt_s: f64 = 4e-9, "dt", "s";
-    /// Flux-off relaxation before inflation, after which rho_0 is calibrated (physics.md 0.5 item 2).
+    /// Flux-off relaxation before inflation, after which rho_0 is calibrated (docs/model.md 0.5 item 2).
     relax_time_s: f64 = 5e-6, "relax-time", "s";
-    /// Longest inflation before the run stops without reaching steady state (physics.md 2.15).
+    /// Longest inflation before the run stops without reaching steady state (docs/model.md 2.15).
     max_time_s: f64 = 100e-6, "max-time", "s";
-    /// End of the fixed window (after the relaxation) over which the inflation's MCE is also read, whether or not the cell is steady by then: the seed's Table 2 reading (physics.md 0.8: steady-state MCE does not depend on L_p). The inflation runs at least this long.
+    /// End of the fixed window (after the relaxation) over which the inflation's MCE is also read, whether or not the cell is steady by then: the seed's Table 2 reading (docs/model.md 0.8: steady-state MCE does not depend on L_p). The inflation runs at least this long.
     mce_window_at_s: f64 = 10e-6, "mce-window-at", "s";
-    /// A cell whose mean pressure in that window is below this fraction of turgor is marked not inflated (its MCE is no measurement; physics.md 0.8).
+    /// A cell whose mean pressure in that window is below this fraction of turgor is marked not inflated (its MCE is no measurement; docs/model.md 0.8).
     inflated_fraction: f64 = 0.05, "inflated-fraction", "P_T";
     /// Shortest inflation: steady state is not tested before this (after the relaxation).
     min_time_s: f64 = 10e-6, "min-time", "s";
-    /// Sliding window of the steady-state test (physics.md 2.15).
+    /// Sliding window of the steady-state test (docs/model.md 2.15).
     steady_window_s: f64 = 2e-6, "steady-window", "s";
-    /// Largest relative drift per microsecond of volume and radius of gyration at steady state (physics.md 0.6 item 8).
+    /// Largest relative drift per microsecond of volume and radius of gyration at steady state (docs/model.md 0.6 item 8).
     steady_drift_per_us: f64 = 1e-4, "steady-drift", "1/us";
-    /// Largest |P - pi| / pi of the window-mean pressure at steady state (physics.md 2.15 item 3).
+    /// Largest |P - pi| / pi of the window-mean pressure at steady state (docs/model.md 2.15 item 3).
     steady_pressure_tol: f64 = 5e-3, "steady-pressure-tol", "-";
     /// Steps between samples of the time series (and of the steady-state test).
     sample_every: usize = 25, "sample-every", "steps";
-    /// Fraction of fluid particles, outermost first, whose mean radius is the fluid boundary R_f (physics.md 0.5 item 5).
+    /// Fraction of fluid particles, outermost first, whose mean radius is the fluid boundary R_f (docs/model.md 0.5 item 5).
     boundary_fraction: f64 = 0.1, "boundary-fraction", "-";
-    /// Silhouette raster resolution in pixels per projected radius (physics.md 3.1: pixel <= R/200).
+    /// Silhouette raster resolution in pixels per projected radius (docs/model.md 3.1: pixel <= R/200).
     silhouette_pixels: usize = 200, "silhouette-pixels", "px/R";
     /// Neighbour-list skin as a multiple of h_0: lists are rebuilt once a particle moves half of it.
     neighbour_skin_h: f64 = 0.1, "neighbour-skin", "h_0";
 
-    // ---- drying (physics.md 2.12, 0.6) ------------------------------------------------------
+    // ---- drying (docs/model.md 2.12, 0.6) ------------------------------------------------------
     /// Dryness states X/X0 after the fresh state, in order (the `drying` protocol).
     dryness_states: Vec<f64> = vec![0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1], "dryness-states", "-";
-    /// How a dryness state is imposed: prescribed_mass (Protocol A, default) or osmotic (B) (physics.md 2.12).
+    /// How a dryness state is imposed: prescribed_mass (Protocol A, default) or osmotic (B) (docs/model.md 2.12).
     drying_protocol: DryingProtocol = DryingProtocol::PrescribedMass, "drying-protocol", "-";
-    /// M_fresh of X/X0 = M / M_fresh: the inflated mass (default) or the initial one (physics.md 2.12).
+    /// M_fresh of X/X0 = M / M_fresh: the inflated mass (default) or the initial one (docs/model.md 2.12).
     fresh_mass: FreshMass = FreshMass::Inflated, "fresh-mass", "-";
-    /// Constant drive Psi_d of the Protocol A drain, dM/dt = -rho_0 L_p A Psi_d (physics.md 2.12: P_T0).
+    /// Constant drive Psi_d of the Protocol A drain, dM/dt = -rho_0 L_p A Psi_d (docs/model.md 2.12: P_T0).
     drain_drive_pa: f64 = 200e3, "drain-drive", "Pa";
     /// Shortest relaxation of a dryness state after its drain: steady state is not tested before.
     state_min_time_s: f64 = 5e-6, "state-min-time", "s";
@@ -522,14 +532,14 @@ params! {
     /// A cell counts as cavitated when some fluid particle has fewer neighbours than this within 2h.
     cavitation_min_neighbours: usize = 4, "cavitation-min-neighbours", "-";
 
-    // ---- stability monitors (physics.md 2.14; issue: end a run as unstable) ------------------
+    // ---- stability monitors (docs/model.md 2.14; issue: end a run as unstable) ------------------
     /// Steps between monitor checks.
     monitor_every: usize = 25, "monitor-every", "steps";
     /// Unstable when kinetic energy exceeds this fraction of (1/2) M c_s^2.
     ke_blowup_fraction: f64 = 1e-2, "ke-blowup", "-";
     /// Unstable when a wall-fluid pair comes closer than this fraction of r_0.
     penetration_fraction: f64 = 0.5, "penetration-fraction", "r_0";
-    /// Unstable when a cell's osmotic flux dM/dt changes sign this many steps in a row: the explicit flux update past its gain bound overshooting every step (physics.md 0.5 item 6), which rings at MPa without tripping any other monitor.
+    /// Unstable when a cell's osmotic flux dM/dt changes sign this many steps in a row: the explicit flux update past its gain bound overshooting every step (docs/model.md 0.5 item 6), which rings at MPa without tripping any other monitor.
     flux_flips: u64 = 20, "flux-flips", "steps";
     /// Unstable when more fluid particles than this are outside their cell's wall (winding number below 1/2).
     escape_max: usize = 0, "escape-max", "particles";

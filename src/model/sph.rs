@@ -1,4 +1,4 @@
-//! SPH density and equation of state (physics.md 2.2, 2.3).
+//! SPH density and equation of state (docs/model.md 2.2, 2.3).
 //!
 //!   rho_i = sum_j m_j W(r_ij, h_ij)   over fluid of the same cell, j = i included   [kg/m^3]
 //!   P_i   = K (rho_i / rho_0,i - 1)                                                  [Pa]
@@ -9,7 +9,7 @@
 use crate::model::kernel::Kernel;
 use crate::model::parallel;
 use crate::model::params::KernelKind;
-use crate::model::state::FluidState;
+use crate::model::state::{FluidState, PositionMass};
 use crate::model::verlet::Neighbourhood;
 use glam::{DMat3, DVec3};
 
@@ -127,15 +127,7 @@ fn density_pressure_pass(
     });
 }
 
-/// A fluid particle's position [m] and mass [kg] in one 32-byte record.
-#[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(32))]
-pub struct PositionMass {
-    pub x: DVec3,
-    pub m: f64,
-}
-
-/// The renormalisation matrices of the kernel gradient (Bonet & Lok 1999; physics.md 0.8):
+/// The renormalisation matrices of the kernel gradient (Bonet & Lok 1999; docs/model.md 0.8):
 ///
 ///   L_i = ( sum_j V_j grad_i W_ij (x_j - x_i)^T )^-1,   V_j = m_j / rho_j   [-]
 ///
@@ -188,10 +180,10 @@ pub fn uniform_inv_h(h: &[f64]) -> Option<f64> {
 /// Equation of state of a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Eos {
-    /// P = K (rho / rho_0 - 1), K [Pa] (the cell model, physics.md 2.3).
+    /// P = K (rho / rho_0 - 1), K [Pa] (the cell model, docs/model.md 2.3).
     Linear { k: f64 },
     /// max(0, K (rho / rho_0 - 1)): the cell model with no fluid tension (`fluid-tension = clamp`,
-    /// physics.md 0.6 item 4).
+    /// docs/model.md 0.6 item 4).
     LinearClamped { k: f64 },
     /// Tait: P = B ((rho / rho_0)^gamma - 1), clamped at P >= 0, B [Pa] (the dam-break benchmark;
     /// the clamp is SPlisHSPlasH's WCSPH, since a summation density is deficient at a free surface).

@@ -9,7 +9,7 @@ use std::ops::Range;
 pub struct WallState {
     pub x: Vec<DVec3>,
     pub v: Vec<DVec3>,
-    /// Velocity predicted at the force evaluation, v^{n+1/2} + dt/2 a^n (physics.md 2.14).
+    /// Velocity predicted at the force evaluation, v^{n+1/2} + dt/2 a^n (docs/model.md 2.14).
     pub v_pred: Vec<DVec3>,
     pub a: Vec<DVec3>,
     /// Mass of one wall particle (uniform: M_wall / N_w) [kg].
@@ -44,7 +44,15 @@ pub struct FluidState {
     pub cell: Vec<u32>,
     /// Scratch: position and mass packed per particle, refreshed by the density-and-pressure
     /// pass (one cache line read per neighbour where two arrays would take two).
-    pub xm: Vec<crate::model::sph::PositionMass>,
+    pub xm: Vec<PositionMass>,
+}
+
+/// A fluid particle's position [m] and mass [kg] in one 32-byte record.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+pub struct PositionMass {
+    pub x: DVec3,
+    pub m: f64,
 }
 
 /// Index ranges of one cell's particles.
@@ -95,5 +103,58 @@ impl FluidState {
     /// Total mass of the particles in `range` [kg], summed in index order.
     pub fn mass_of(&self, range: Range<usize>) -> f64 {
         self.m[range].iter().sum()
+    }
+}
+
+impl WallState {
+    /// Wall particles at rest at `x`, each of mass `mass` [kg], `cell[k]` the cell of particle k.
+    pub fn at_rest(x: Vec<DVec3>, mass: f64, cell: Vec<u32>) -> WallState {
+        let n = x.len();
+        WallState {
+            x,
+            v: vec![DVec3::ZERO; n],
+            v_pred: vec![DVec3::ZERO; n],
+            a: vec![DVec3::ZERO; n],
+            mass,
+            cell,
+        }
+    }
+}
+
+impl FluidState {
+    /// Fluid particles at rest at `x`, each of mass `m` [kg] and smoothing length `h` [m], at
+    /// density `rho` [kg/m^3] (also their EOS reference density, so P = 0 until the first
+    /// density pass), `cell[i]` the cell of particle i.
+    pub fn at_rest(x: Vec<DVec3>, m: f64, rho: f64, h: f64, cell: Vec<u32>) -> FluidState {
+        let n = x.len();
+        FluidState {
+            x,
+            v: vec![DVec3::ZERO; n],
+            v_pred: vec![DVec3::ZERO; n],
+            a: vec![DVec3::ZERO; n],
+            m: vec![m; n],
+            rho: vec![rho; n],
+            p: vec![0.0; n],
+            p_rho2: vec![0.0; n],
+            h: vec![h; n],
+            rho0: vec![rho; n],
+            vol0: vec![m / rho; n],
+            grad_corr: Vec::new(),
+            xm: Vec::new(),
+            cell,
+        }
+    }
+}
+
+impl State {
+    /// The state at t = 0 of these particles, in these cells.
+    pub fn at_start(wall: WallState, fluid: FluidState, cells: Vec<CellRange>) -> State {
+        State {
+            t: 0.0,
+            step: 0,
+            wall,
+            fluid,
+            cells,
+        }
     }
 }

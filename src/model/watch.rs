@@ -4,8 +4,8 @@
 //! then the state's budgets of steps and wall-clock time. The first that fires becomes the run's
 //! status, naming the monitor or budget, the step, the simulated time and the state.
 
-use crate::model::inflation::Status;
 use crate::model::monitors::{self, Instability, Thresholds};
+use crate::model::status::Status;
 use crate::model::system::System;
 use std::time::Instant;
 

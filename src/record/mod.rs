@@ -3,8 +3,14 @@
 //! and a run's folder holds its records only once all of them are complete (`publish_dir`).
 
 pub mod provenance;
+pub mod rows;
+pub mod run_json;
 pub mod schemas;
+pub mod status;
 pub mod table;
+
+pub use run_json::{RunRecord, Running, Summary};
+pub use status::{RunState, RunStatus};
 
 use std::fs::File;
 use std::io::Write;
@@ -64,6 +70,40 @@ pub fn run_dir(out: &Path, experiment: &str, id: &str) -> PathBuf {
 /// `publish_dir` swaps them in. The leading dot keeps it out of every `run_id=*` scan.
 pub fn staging_dir(out: &Path, experiment: &str, id: &str) -> PathBuf {
     experiment_dir(out, experiment).join(format!(".run_id={id}.{}{PARTIAL}", std::process::id()))
+}
+
+/// A finished run's record, written last (its presence says the run is over).
+pub const RUN_JSON: &str = "run.json";
+/// Marker of a run in progress: the only file of the run's folder until its records replace it.
+pub const RUNNING: &str = "running.json";
+
+/// Reads a run's state from its folder: its run.json if there is one (an unreadable one is
+/// `Unreadable`), else whether the process in its running.json is alive on this host.
+pub fn run_state(dir: &Path) -> RunState {
+    let record = dir.join(RUN_JSON);
+    if record.exists() {
+        return match run_json::read::<RunRecord>(&record) {
+            Ok(r) => RunState::Ended(r.status, r.reason),
+            Err(e) => RunState::Unreadable(e),
+        };
+    }
+    let Ok(running) = run_json::read::<Running>(&dir.join(RUNNING)) else {
+        // no marker, or one cut short by a kill: nobody is running it
+        return if dir.join(RUNNING).exists() {
+            RunState::Interrupted
+        } else {
+            RunState::Pending
+        };
+    };
+    let alive = running.host == provenance::host()
+        && running.pid != 0
+        && Path::new(&format!("/proc/{}", running.pid)).exists()
+        && running.pid != std::process::id();
+    if alive {
+        RunState::Running(running.pid)
+    } else {
+        RunState::Interrupted
+    }
 }
 
 /// Removes what earlier, killed attempts of run `id` left in staging (any pid).

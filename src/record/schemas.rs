@@ -1,5 +1,5 @@
-//! The documented schemas of every Parquet file a run writes. README.md's output reference is
-//! these tables; `harness schema` prints them.
+//! The documented schemas of every Parquet file a run writes. docs/outputs.md's column reference
+//! is these tables as `harness schema` prints them.
 
 use super::table::{ColumnDoc, Kind, columns};
 
@@ -122,9 +122,11 @@ pub const PLAN: &[ColumnDoc] = columns! {
     "varying" Str "-" "axis=value pairs of the run, space separated";
 };
 
-/// The kind of the `p_<key>` column of a parameter.
-pub fn param_kind(value_text: &str, choices: &[&str]) -> Kind {
-    if choices == ["true", "false"] {
+/// The kind of the `p_<key>` column of a parameter: a list is its text.
+pub fn param_kind(value_text: &str, choices: &[&str], list: bool) -> Kind {
+    if list {
+        Kind::Str
+    } else if choices == ["true", "false"] {
         Kind::Bool
     } else if !choices.is_empty() {
         Kind::Str
@@ -148,4 +150,30 @@ pub fn markdown(schema: &[ColumnDoc]) -> String {
         ));
     }
     s
+}
+
+/// What `harness schema` prints: every Parquet file's columns (the generated tables of
+/// docs/outputs.md).
+pub fn reference_markdown() -> String {
+    let mut text = String::new();
+    for (name, schema) in [
+        ("series.parquet", SERIES),
+        ("states.parquet", STATES),
+        ("frames.parquet", FRAMES),
+        ("plan.parquet", PLAN),
+    ] {
+        text.push_str(&format!("#### `{name}`\n\n{}\n", markdown(schema)));
+        if name == "frames.parquet" {
+            text.push_str(
+                "Optional frame columns, present when `recording.fields` asks for them:\n\n",
+            );
+            let all: Vec<_> = FRAME_FIELDS
+                .iter()
+                .flat_map(|(_, c)| c.iter().copied())
+                .collect();
+            text.push_str(&markdown(&all));
+            text.push('\n');
+        }
+    }
+    text
 }

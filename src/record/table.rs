@@ -63,6 +63,31 @@ pub enum Values {
     Str(Vec<Option<String>>),
 }
 
+/// One checked value of a row.
+enum Cell {
+    F64(Option<f64>),
+    U64(Option<u64>),
+    Bool(Option<bool>),
+    Str(Option<String>),
+}
+
+impl Cell {
+    fn of(c: &ColumnDoc, v: &serde_json::Value) -> Result<Cell, String> {
+        let wrong = || format!("`{}`: {v} is not a {}", c.name, c.kind.name());
+        let null = v.is_null();
+        Ok(match c.kind {
+            Kind::F64 if null => Cell::F64(None),
+            Kind::F64 => Cell::F64(Some(v.as_f64().ok_or_else(wrong)?)),
+            Kind::U64 if null => Cell::U64(None),
+            Kind::U64 => Cell::U64(Some(v.as_u64().ok_or_else(wrong)?)),
+            Kind::Bool if null => Cell::Bool(None),
+            Kind::Bool => Cell::Bool(Some(v.as_bool().ok_or_else(wrong)?)),
+            Kind::Str if null => Cell::Str(None),
+            Kind::Str => Cell::Str(Some(v.as_str().ok_or_else(wrong)?.to_string())),
+        })
+    }
+}
+
 /// A table being filled row by row or column by column.
 #[derive(Clone, Debug)]
 pub struct Table {
@@ -97,18 +122,43 @@ impl Table {
         }
     }
 
-    /// Appends one row from a JSON object: each declared column takes the member of its name
-    /// (absent, null or of the wrong type: null).
-    pub fn push_json(&mut self, row: &serde_json::Value) {
-        for (c, col) in self.schema.iter().zip(&mut self.cols) {
-            let v = row.get(c.name);
-            match col {
-                Values::F64(x) => x.push(v.and_then(|v| v.as_f64()).filter(|f| f.is_finite())),
-                Values::U64(x) => x.push(v.and_then(|v| v.as_u64())),
-                Values::Bool(x) => x.push(v.and_then(|v| v.as_bool())),
-                Values::Str(x) => x.push(v.and_then(|v| v.as_str().map(str::to_string))),
+    /// Appends one row from a JSON object whose members are exactly the columns (a null member
+    /// is a null; a non-finite number is written as null). A member that is not a column, or a
+    /// column with no member, is refused: a misspelt key would otherwise be a silent null.
+    pub fn push_json(&mut self, row: &serde_json::Value) -> Result<(), String> {
+        let obj = row
+            .as_object()
+            .ok_or_else(|| format!("a row is an object, not {row}"))?;
+        if let Some(k) = obj
+            .keys()
+            .find(|k| !self.schema.iter().any(|c| c.name == *k))
+        {
+            return Err(format!("`{k}` is not a column of this table"));
+        }
+        if let Some(c) = self.schema.iter().find(|c| !obj.contains_key(c.name)) {
+            return Err(format!("the row has no `{}`", c.name));
+        }
+        // every value checked before any is pushed: a refused row leaves the table as it was
+        let checked = self
+            .schema
+            .iter()
+            .map(|c| Cell::of(c, &obj[c.name]))
+            .collect::<Result<Vec<Cell>, String>>()?;
+        for (cell, col) in checked.into_iter().zip(&mut self.cols) {
+            match (col, cell) {
+                (Values::F64(x), Cell::F64(v)) => x.push(v.filter(|f| f.is_finite())),
+                (Values::U64(x), Cell::U64(v)) => x.push(v),
+                (Values::Bool(x), Cell::Bool(v)) => x.push(v),
+                (Values::Str(x), Cell::Str(v)) => x.push(v),
+                _ => unreachable!("a cell is checked against its column's kind"),
             }
         }
+        Ok(())
+    }
+
+    /// Appends one typed row (its serde form is the object [`Self::push_json`] takes).
+    pub fn push_row<T: serde::Serialize>(&mut self, row: &T) -> Result<(), String> {
+        self.push_json(&serde_json::to_value(row).map_err(|e| e.to_string())?)
     }
 
     pub fn col_mut(&mut self, name: &str) -> &mut Values {
@@ -165,5 +215,33 @@ impl Table {
             w.close().map_err(std::io::Error::other)?;
             Ok(())
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    const T: &[ColumnDoc] = columns! {
+        "a" F64 "m" "a length";
+        "n" U64 "-" "a count";
+    };
+
+    #[test]
+    fn rows_must_name_exactly_the_columns() {
+        let mut t = Table::new(T);
+        t.push_json(&json!({"a": 1.5, "n": 2})).unwrap();
+        t.push_json(&json!({"a": null, "n": null})).unwrap();
+        assert_eq!(t.rows(), 2);
+        let e = t.push_json(&json!({"a": 1.5, "nn": 2})).unwrap_err();
+        assert!(e.contains("`nn` is not a column"), "{e}");
+        let e = t.push_json(&json!({"a": 1.5})).unwrap_err();
+        assert!(e.contains("no `n`"), "{e}");
+        let e = t.push_json(&json!({"a": "x", "n": 2})).unwrap_err();
+        assert!(e.contains("not a float64"), "{e}");
+        // a refused row leaves the table as it was
+        assert_eq!(t.rows(), 2);
+        assert!(matches!(&t.cols[1], Values::U64(v) if v.len() == 2));
     }
 }

@@ -154,7 +154,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
             refs.extend(reference::experimental(&f)?);
         }
     }
-    let material = exp.runs.first().map_or("apple", |r| r.material.as_str());
+    let material = exp.runs.first().map_or("apple", |r| r.material.name());
     let cmp = tables::compare(&states, &refs, material);
     let labels = tables::plan_labels(&out)?;
     if states.iter().any(|s| s.x_over_x0 < 1.0 - 1e-9) {

@@ -5,50 +5,26 @@
 //! mistake for a finished one, and no table of an unfinished run.
 
 use crate::manifest::{FrameField, FrameTime, RunSpec};
-use crate::model::drying::StateOutcome;
-use crate::model::inflation::{Sample, Status};
+use crate::model::drying::{CellState, StateOutcome};
+use crate::model::inflation::Sample;
 use crate::model::system::System;
+use crate::record::rows::StateRow;
+use crate::record::run_json::finite;
 use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, STATES};
 use crate::record::table::{Table, Values};
-use crate::record::{self, provenance};
+use crate::record::{self, RUNNING, RunRecord, RunStatus, Running, Summary, provenance};
 use crate::runner::single;
-use serde_json::{Value, json};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RunStatus {
-    Done,
-    Unstable,
-    /// A state used up its step or wall-clock budget: the records up to then are kept.
-    BudgetExceeded,
-    /// An error or a panic: no result.
-    Failed,
-    /// Stopped by an interrupt before it finished.
-    Stopped,
-}
-
-impl RunStatus {
-    pub fn name(self) -> &'static str {
-        match self {
-            RunStatus::Done => "done",
-            RunStatus::Unstable => "unstable",
-            RunStatus::BudgetExceeded => "budget_exceeded",
-            RunStatus::Failed => "failed",
-            RunStatus::Stopped => "stopped",
-        }
-    }
-}
 
 #[derive(Clone, Debug)]
 pub struct Execution {
     pub status: RunStatus,
     pub reason: Option<String>,
-    /// The summary object (as `harness simulate --summary json` prints it).
-    pub summary: Value,
+    /// The summary (as `harness simulate --summary json` prints it); none when the run failed.
+    pub summary: Option<Summary>,
 }
 
 /// What the caller is told while a run goes on.
@@ -110,40 +86,40 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
             failed(format!("panicked: {msg}"))
         }
     };
-    let record = json!({
-        "schema_version": crate::manifest::id::SCHEMA_VERSION,
-        "run_id": spec.id,
-        "label": spec.label,
-        "experiment": ctx.experiment,
-        "manifest": ctx.manifest.display().to_string(),
-        "scene": spec.scene.name(),
-        "protocol": spec.protocol.name(),
-        "material": spec.material,
-        "ablation": spec.ablation,
-        "varying": spec
-            .varying
-            .iter()
-            .map(|(k, v)| (k.clone(), Value::String(v.clone())))
-            .collect::<serde_json::Map<_, _>>(),
-        "params": spec.params.entries().into_iter().map(|(k, v)| (k.to_string(), Value::String(v))).collect::<serde_json::Map<_, _>>(),
-        "recording": serde_json::to_value(&spec.recording).expect("recording serialises"),
-        "code_version": provenance::CODE_VERSION,
-        "git_rev": provenance::GIT_REV,
-        "git_dirty": provenance::GIT_DIRTY == "true",
-        "host": provenance::host(),
-        "threads": ctx.threads,
-        "jobs": ctx.jobs,
-        "started_at": started_at,
-        "ended_at": provenance::now_rfc3339(),
-        "wall_seconds": clock.elapsed().as_secs_f64(),
-        "cpu_seconds": cpu,
-        "terms": exec.summary.get("terms").cloned().unwrap_or(Value::Null),
-        "summary": exec.summary,
-        // written last: the status says the run is over
-        "status": exec.status.name(),
-        "reason": exec.reason,
-    });
-    if let Err(e) = record::publish_json(&staged.join("run.json"), &record) {
+    let record = RunRecord {
+        schema_version: crate::manifest::id::SCHEMA_VERSION,
+        run_id: spec.id.clone(),
+        label: spec.label.clone(),
+        experiment: ctx.experiment.to_string(),
+        manifest: ctx.manifest.display().to_string(),
+        scene: spec.scene,
+        protocol: spec.protocol,
+        material: spec.material.name().to_string(),
+        ablation: spec.ablation.clone(),
+        varying: spec.varying.iter().cloned().collect(),
+        params: spec
+            .params
+            .entries()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+        recording: spec.recording.clone(),
+        code_version: provenance::CODE_VERSION.to_string(),
+        git_rev: provenance::GIT_REV.to_string(),
+        git_dirty: provenance::GIT_DIRTY == "true",
+        host: provenance::host(),
+        threads: ctx.threads,
+        jobs: ctx.jobs,
+        started_at,
+        ended_at: provenance::now_rfc3339(),
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        cpu_seconds: cpu,
+        terms: exec.summary.as_ref().map(|s| s.terms.clone()),
+        summary: exec.summary.clone(),
+        status: exec.status,
+        reason: exec.reason.clone(),
+    };
+    if let Err(e) = record::run_json::write(&staged.join(record::RUN_JSON), &record) {
         let _ = std::fs::remove_dir_all(&staged);
         return failed(format!("cannot write run.json: {e}"));
     }
@@ -154,9 +130,6 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     }
     exec
 }
-
-/// Marker of a run in progress: the only file of the run's folder until its records replace it.
-pub const RUNNING: &str = "running.json";
 
 /// Clears what an interrupted attempt left (its folder and its staging), marks the run as
 /// running, and makes the empty staging folder.
@@ -172,10 +145,12 @@ fn prepare(
     }
     record::clear_staging(ctx.out, ctx.experiment, &spec.id)?;
     std::fs::create_dir_all(dir)?;
-    record::publish_json(
-        &dir.join(RUNNING),
-        &json!({ "pid": std::process::id(), "host": provenance::host(), "started_at": started_at }),
-    )?;
+    let running = Running {
+        pid: std::process::id(),
+        host: provenance::host(),
+        started_at: started_at.to_string(),
+    };
+    record::run_json::write(&dir.join(RUNNING), &running)?;
     std::fs::create_dir_all(staged)
 }
 
@@ -183,7 +158,7 @@ fn failed(reason: String) -> Execution {
     Execution {
         status: RunStatus::Failed,
         reason: Some(reason),
-        summary: Value::Null,
+        summary: None,
     }
 }
 
@@ -220,86 +195,64 @@ fn frame_schema(fields: &[FrameField]) -> Vec<crate::record::table::ColumnDoc> {
 
 /// The rows of `states.parquet`: per state, one per cell and (for an aggregate) one with `cell`
 /// null holding the mean over the cells. Ratios are to the same cell's fresh state.
-pub fn state_rows(run_id: &str, states: &[StateOutcome]) -> Vec<Value> {
+pub fn state_rows(run_id: &str, states: &[StateOutcome]) -> Vec<StateRow> {
     let Some(fresh) = states.first() else {
         return Vec::new();
     };
     let mut rows = Vec::new();
     for st in states {
-        let mut cell_rows: Vec<Value> = st
+        let cells: Vec<StateRow> = st
             .cells
             .iter()
             .zip(&fresh.cells)
-            .map(|(c, c0)| {
-                let (sh, sh0, w) = (&c.shape, &c0.shape, &c.wrinkling);
-                json!({
-                    "cell": c.cell as u64,
-                    "x_over_x0": c.x_over_x0,
-                    "area_m2": sh.area,
-                    "perimeter_m": sh.perimeter,
-                    "diameter_m": sh.diameter,
-                    "roundness": sh.roundness,
-                    "area_ratio": sh.area / sh0.area,
-                    "diameter_ratio": sh.diameter / sh0.diameter,
-                    "roundness_ratio": sh.roundness / sh0.roundness,
-                    "mce_percent": c.summary.mce_percent,
-                    "mean_pressure_pa": c.summary.mean_pressure_pa,
-                    "fluid_mass_kg": c.summary.fluid_mass_kg,
-                    "transferred_mass_kg": c.transferred_mass_kg,
-                    "volume_m3": c.summary.volume_m3,
-                    "wall_area_m2": c.summary.wall_area_m2,
-                    "fluid_volume_ratio": c.fluid_volume_ratio,
-                    "min_neighbours": c.min_neighbours as u64,
-                    "min_fluid_distance_m": c.min_fluid_distance_m,
-                    "cavitated": c.cavitated,
-                    "radial_spread": w.radial_spread,
-                    "dihedral_deviation_rad": w.dihedral_deviation_rad,
-                    "hull_area_ratio": w.hull_area_ratio,
-                    "concave_fraction": w.concave_fraction,
-                    "concave_fraction_ratio": w.concave_fraction / c0.wrinkling.concave_fraction,
-                    "self_intersections": w.self_intersections as u64,
-                })
-            })
+            .map(|(c, c0)| cell_row(run_id, st, c, c0))
             .collect();
-        if cell_rows.len() > 1 {
-            // the aggregate's mean: numbers averaged, flags any, counts summed
-            let mut mean = serde_json::Map::new();
-            for key in cell_rows[0].as_object().expect("object").keys() {
-                let vals: Vec<&Value> = cell_rows.iter().map(|r| &r[key]).collect();
-                let v = match key.as_str() {
-                    "cell" => Value::Null,
-                    "cavitated" => json!(vals.iter().any(|v| v.as_bool() == Some(true))),
-                    "self_intersections" => {
-                        json!(vals.iter().filter_map(|v| v.as_u64()).sum::<u64>())
-                    }
-                    "min_neighbours" => json!(vals.iter().filter_map(|v| v.as_u64()).min()),
-                    _ => {
-                        let xs: Vec<f64> = vals.iter().filter_map(|v| v.as_f64()).collect();
-                        if xs.len() == vals.len() {
-                            json!(xs.iter().sum::<f64>() / xs.len() as f64)
-                        } else {
-                            Value::Null
-                        }
-                    }
-                };
-                mean.insert(key.clone(), v);
-            }
-            cell_rows.push(Value::Object(mean));
-        }
-        for mut r in cell_rows {
-            r["run_id"] = json!(run_id);
-            r["state"] = json!(st.index as u64);
-            r["x_over_x0_target"] = json!(st.x_target);
-            r["turgor_target_pa"] = json!(st.turgor_target_pa);
-            r["osmotic_pa"] = json!(st.osmotic_pa);
-            r["steady"] = json!(st.steady);
-            r["time_to_steady_s"] = json!(st.time_to_steady_s);
-            r["t_s"] = json!(st.t_s);
-            r["wall_seconds"] = json!(st.wall_seconds);
-            rows.push(r);
-        }
+        let mean = (cells.len() > 1).then(|| StateRow::mean_of(&cells));
+        rows.extend(cells);
+        rows.extend(mean);
     }
     rows
+}
+
+/// The row of cell `c` in state `st` (`c0`: the same cell's fresh state).
+fn cell_row(run_id: &str, st: &StateOutcome, c: &CellState, c0: &CellState) -> StateRow {
+    let (sh, sh0, w) = (&c.shape, &c0.shape, &c.wrinkling);
+    StateRow {
+        run_id: run_id.to_string(),
+        state: st.index as u64,
+        x_over_x0_target: st.x_target,
+        x_over_x0: finite(c.x_over_x0),
+        turgor_target_pa: st.turgor_target_pa,
+        osmotic_pa: finite(st.osmotic_pa),
+        cell: Some(c.cell as u64),
+        area_m2: finite(sh.area),
+        perimeter_m: finite(sh.perimeter),
+        diameter_m: finite(sh.diameter),
+        roundness: finite(sh.roundness),
+        area_ratio: finite(sh.area / sh0.area),
+        diameter_ratio: finite(sh.diameter / sh0.diameter),
+        roundness_ratio: finite(sh.roundness / sh0.roundness),
+        mce_percent: finite(c.summary.mce_percent),
+        mean_pressure_pa: finite(c.summary.mean_pressure_pa),
+        fluid_mass_kg: finite(c.summary.fluid_mass_kg),
+        transferred_mass_kg: finite(c.transferred_mass_kg),
+        volume_m3: finite(c.summary.volume_m3),
+        wall_area_m2: finite(c.summary.wall_area_m2),
+        fluid_volume_ratio: finite(c.fluid_volume_ratio),
+        min_neighbours: Some(c.min_neighbours as u64),
+        min_fluid_distance_m: finite(c.min_fluid_distance_m),
+        cavitated: c.cavitated,
+        radial_spread: finite(w.radial_spread),
+        dihedral_deviation_rad: finite(w.dihedral_deviation_rad),
+        hull_area_ratio: finite(w.hull_area_ratio),
+        concave_fraction: finite(w.concave_fraction),
+        concave_fraction_ratio: finite(w.concave_fraction / c0.wrinkling.concave_fraction),
+        self_intersections: w.self_intersections as u64,
+        steady: st.steady,
+        time_to_steady_s: st.time_to_steady_s,
+        t_s: st.t_s,
+        wall_seconds: st.wall_seconds,
+    }
 }
 
 /// Appends one frame of every particle to `t`.
@@ -388,6 +341,7 @@ fn simulate_and_record(
     pending.sort_by(f64::total_cmp);
     pending.dedup();
     let mut frame_no = 0u64;
+    let mut bad_row = None;
     let res = single::run(
         &spec.params,
         spec.scene,
@@ -396,7 +350,10 @@ fn simulate_and_record(
         &mut |s, sys| {
             let mut row = serde_json::to_value(s).expect("sample serialises");
             row["run_id"] = Value::String(spec.id.clone());
-            series.push_json(&row);
+            if let Err(e) = series.push_json(&row) {
+                bad_row = Some(format!("a series row: {e}"));
+                return false;
+            }
             if s.cell == 0 {
                 while pending.first().is_some_and(|&t| s.t_s >= t * (1.0 - 1e-9)) {
                     pending.remove(0);
@@ -409,19 +366,17 @@ fn simulate_and_record(
         },
     )
     .map_err(|errs| errs.join("; "))?;
+    if let Some(e) = bad_row {
+        return Err(e);
+    }
     if spec.recording.frames.contains(&FrameTime::End) {
         push_frame(&mut frames, &spec.id, frame_no, &res.system, fields);
     }
-    let summary = res.summary_json();
-    let status = match res.outcome.status {
-        Status::Done => RunStatus::Done,
-        Status::Unstable { .. } => RunStatus::Unstable,
-        Status::BudgetExceeded { .. } => RunStatus::BudgetExceeded,
-        Status::Stopped { .. } => RunStatus::Stopped,
-    };
     let mut states = Table::new(STATES);
     for row in state_rows(&spec.id, &res.states) {
-        states.push_json(&row);
+        states
+            .push_row(&row)
+            .map_err(|e| format!("a states row: {e}"))?;
     }
     let io = |e: std::io::Error, what: &str| format!("cannot write {what}: {e}");
     frames
@@ -434,8 +389,8 @@ fn simulate_and_record(
         .write_parquet(&dir.join("states.parquet"), metadata)
         .map_err(|e| io(e, "states.parquet"))?;
     Ok(Execution {
-        status,
+        status: res.status(),
         reason: res.reason(),
-        summary,
+        summary: Some(res.summary()),
     })
 }

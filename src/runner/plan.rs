@@ -1,76 +1,15 @@
 //! The plan executor: which runs are done, which to run, on how many jobs and threads, with
 //! progress bars; a failed or unstable run is recorded and the others go on.
 
-use super::execute::{self, Context, Execution, RUNNING, RunStatus};
-use crate::manifest::{Experiment, RunSpec};
+use super::execute::{self, Context, Execution};
+use crate::manifest::{Experiment, Protocol, RunSpec};
 use crate::record::schemas::{PLAN, param_kind};
-use crate::record::table::{ColumnDoc, Table, Values};
-use crate::record::{self};
+use crate::record::table::{ColumnDoc, Kind, Table};
+use crate::record::{self, RunState, RunStatus};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-
-/// The state of one run as the records show it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunState {
-    Pending,
-    /// A live process is running it (pid).
-    Running(u32),
-    /// A process started it and is gone: it will be redone.
-    Interrupted,
-    Done,
-    Unstable(String),
-    BudgetExceeded(String),
-    Failed(String),
-    Stopped(String),
-}
-
-impl RunState {
-    pub fn name(&self) -> &'static str {
-        match self {
-            RunState::Pending => "pending",
-            RunState::Running(_) => "running",
-            RunState::Interrupted => "interrupted",
-            RunState::Done => "done",
-            RunState::Unstable(_) => "unstable",
-            RunState::BudgetExceeded(_) => "budget_exceeded",
-            RunState::Failed(_) => "failed",
-            RunState::Stopped(_) => "stopped",
-        }
-    }
-}
-
-/// Reads a run's state from its folder.
-pub fn run_state(dir: &Path) -> RunState {
-    if let Ok(text) = std::fs::read_to_string(dir.join("run.json"))
-        && let Ok(v) = serde_json::from_str::<serde_json::Value>(&text)
-    {
-        let reason = v["reason"].as_str().unwrap_or_default().to_string();
-        return match v["status"].as_str() {
-            Some("done") => RunState::Done,
-            Some("unstable") => RunState::Unstable(reason),
-            Some("budget_exceeded") => RunState::BudgetExceeded(reason),
-            Some("failed") => RunState::Failed(reason),
-            Some("stopped") => RunState::Stopped(reason),
-            _ => RunState::Pending,
-        };
-    }
-    if let Ok(text) = std::fs::read_to_string(dir.join(RUNNING)) {
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-        let pid = v["pid"].as_u64().unwrap_or(0) as u32;
-        let same_host = v["host"].as_str() == Some(&crate::record::provenance::host());
-        if same_host
-            && pid != 0
-            && Path::new(&format!("/proc/{pid}")).exists()
-            && pid != std::process::id()
-        {
-            return RunState::Running(pid);
-        }
-        return RunState::Interrupted;
-    }
-    RunState::Pending
-}
 
 /// `plan.parquet`: one row per run with every parameter as a `p_<key>` column.
 pub fn write_plan(exp: &Experiment, out: &Path) -> std::io::Result<PathBuf> {
@@ -81,7 +20,11 @@ pub fn write_plan(exp: &Experiment, out: &Path) -> std::io::Result<PathBuf> {
     for info in &infos {
         let name: &'static str =
             Box::leak(format!("p_{}", info.key.replace('-', "_")).into_boxed_str());
-        let kind = param_kind(&defaults.get(info.key).unwrap_or_default(), info.choices);
+        let kind = param_kind(
+            &defaults.get(info.key).unwrap_or_default(),
+            info.choices,
+            info.list,
+        );
         schema.push(ColumnDoc {
             name,
             kind,
@@ -96,31 +39,21 @@ pub fn write_plan(exp: &Experiment, out: &Path) -> std::io::Result<PathBuf> {
             "label": r.label,
             "scene": r.scene.name(),
             "protocol": r.protocol.name(),
-            "material": r.material,
+            "material": r.material.name(),
             "ablation": r.ablation,
             "varying": r.varying.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(" "),
         });
-        for (k, v) in r.params.entries() {
-            let col = format!("p_{}", k.replace('-', "_"));
-            row[&col] = match v.as_str() {
-                "true" => serde_json::Value::Bool(true),
-                "false" => serde_json::Value::Bool(false),
-                _ => v
-                    .parse::<u64>()
-                    .ok()
-                    .filter(|_| !v.contains(['e', '.']))
-                    .map(serde_json::Value::from)
-                    .or_else(|| v.parse::<f64>().ok().map(serde_json::Value::from))
-                    .unwrap_or(serde_json::Value::String(v.clone())),
+        for ((k, v), c) in r.params.entries().into_iter().zip(&schema[PLAN.len()..]) {
+            // the parameter's text in its column's kind (a value that does not parse: null)
+            row[c.name] = match c.kind {
+                Kind::Bool => serde_json::Value::Bool(v == "true"),
+                Kind::U64 => v.parse::<u64>().map_or(serde_json::Value::Null, Into::into),
+                Kind::F64 => v.parse::<f64>().map_or(serde_json::Value::Null, Into::into),
+                Kind::Str => serde_json::Value::String(v),
             };
+            debug_assert_eq!(c.name, format!("p_{}", k.replace('-', "_")));
         }
-        t.push_json(&row);
-    }
-    // a u64 parameter whose JSON became f64 would be null: keep integer columns integer
-    for (c, col) in schema.iter().zip(&t.cols) {
-        if let Values::U64(v) = col {
-            debug_assert!(v.iter().all(Option::is_some), "{}", c.name);
-        }
+        t.push_json(&row).map_err(std::io::Error::other)?;
     }
     let path = record::experiment_dir(out, &exp.name).join("plan.parquet");
     let md = vec![
@@ -178,18 +111,14 @@ pub fn select<'a>(exp: &'a Experiment, opts: &RunOptions) -> (Vec<&'a RunSpec>, 
             continue;
         }
         let dir = record::run_dir(&opts.out, &exp.name, &r.id);
-        match run_state(&dir) {
-            RunState::Done => skipped += 1,
-            RunState::Unstable(_)
-            | RunState::BudgetExceeded(_)
-            | RunState::Failed(_)
-            | RunState::Stopped(_)
-                if !opts.retry_failed =>
-            {
-                skipped += 1
-            }
+        match record::run_state(&dir) {
+            RunState::Ended(RunStatus::Done, _) => skipped += 1,
+            RunState::Ended(..) if !opts.retry_failed => skipped += 1,
             RunState::Running(_) => skipped += 1,
-            _ => todo.push(r),
+            RunState::Pending
+            | RunState::Interrupted
+            | RunState::Unreadable(_)
+            | RunState::Ended(..) => todo.push(r),
         }
     }
     (todo, skipped)
@@ -243,10 +172,8 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
                     // a drying run's bar moves through its states: the inflation, then one
                     // share per dryness state
                     let states = match spec.protocol {
-                        crate::manifest::resolve::Protocol::Drying => {
-                            spec.params.dryness_states.len()
-                        }
-                        crate::manifest::resolve::Protocol::Inflation => 0,
+                        Protocol::Drying => spec.params.dryness_states.len(),
+                        Protocol::Inflation => 0,
                     };
                     let on_sample = |s: &crate::model::inflation::Sample| {
                         let share = 1.0 / (states + 1) as f64;

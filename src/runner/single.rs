@@ -3,14 +3,16 @@
 //! through here; what happens to the samples (series rows, frames, a progress bar) is the
 //! caller's observer.
 
-use crate::manifest::resolve::{Protocol, Scene};
+use crate::manifest::Protocol;
 use crate::model::drying::{self, DryingConfig, StateOutcome};
 use crate::model::inflation::{Outcome, Sample, Status};
 use crate::model::limits::Limits;
 use crate::model::params::Params;
 use crate::model::system::System;
-use crate::scene;
-use serde_json::{Value, json};
+use crate::record::run_json::{LimitsRecord, StateSummary, finite};
+use crate::record::{RunStatus, Summary};
+use crate::scene::{self, Scene};
+use serde_json::Value;
 use std::time::Instant;
 
 pub struct SimulateResult {
@@ -67,7 +69,7 @@ pub fn run(
 ) -> Result<SimulateResult, Vec<String>> {
     let start = Instant::now();
     let dries = protocol == Protocol::Drying;
-    let mut built = scene::build(p, scene_kind.n_cells(), dries)?;
+    let mut built = scene::build(p, scene_kind, dries)?;
     let terms = scene::term_names(p, scene_kind.n_cells(), dries);
     let pectin_pairs = built.pectin_pairs;
     let cfg = scene::inflation_config(p, &built);
@@ -100,18 +102,13 @@ pub fn run(
     })
 }
 
-/// Replaces non-finite numbers by null so the JSON is valid and never holds NaN.
-fn finite(x: f64) -> Value {
-    if x.is_finite() { json!(x) } else { Value::Null }
-}
-
 impl SimulateResult {
-    pub fn status_name(&self) -> &'static str {
+    pub fn status(&self) -> RunStatus {
         match self.outcome.status {
-            Status::Done => "done",
-            Status::Unstable { .. } => "unstable",
-            Status::BudgetExceeded { .. } => "budget_exceeded",
-            Status::Stopped { .. } => "stopped",
+            Status::Done => RunStatus::Done,
+            Status::Unstable { .. } => RunStatus::Unstable,
+            Status::BudgetExceeded { .. } => RunStatus::BudgetExceeded,
+            Status::Stopped { .. } => RunStatus::Stopped,
         }
     }
 
@@ -142,13 +139,10 @@ impl SimulateResult {
         }
     }
 
-    pub fn summary_json(&self) -> Value {
-        let o = &self.outcome;
-        let s = &o.summary;
-        let sh = &o.shape;
-        let done = matches!(o.status, Status::Done);
-        // which monitor (or budget: `state-step-budget`, `state-wall-budget`) ended the run, where
-        let (monitor, at_step, at_t, at_state) = match &o.status {
+    /// Which monitor (or budget: `state-step-budget`, `state-wall-budget`) ended the run, and
+    /// where: (monitor, step, t, state).
+    fn ended_by(&self) -> (Option<String>, Option<u64>, Option<f64>, Option<usize>) {
+        match &self.outcome.status {
             Status::Unstable {
                 monitor,
                 step,
@@ -171,79 +165,77 @@ impl SimulateResult {
                 (Some(key.to_string()), Some(*step), Some(*t_s), Some(*state))
             }
             _ => (None, None, None, None),
-        };
-        let num = |x: f64| if done { finite(x) } else { Value::Null };
-        let fixed = o.fixed_window.as_ref();
-        let mut v = json!({
-            "status": self.status_name(),
-            "reason": self.reason(),
-            "monitor": monitor,
-            "unstable_step": at_step,
-            "unstable_t_s": at_t,
-            "unstable_state": at_state,
-            "steady": o.steady,
-            "time_to_steady_s": o.time_to_steady_s,
-            "mce_percent": num(s.mce_percent),
-            "mce_wall_radius_percent": num(s.mce_wall_radius_percent),
-            "mce_prescribed_percent": num(s.mce_prescribed_percent),
-            "mean_pressure_pa": num(s.mean_pressure_pa),
-            "fluid_mass_kg": num(s.fluid_mass_kg),
-            "initial_fluid_mass_kg": finite(o.initial_fluid_mass_kg),
-            "fluid_mass_gain": num(s.fluid_mass_kg / o.initial_fluid_mass_kg - 1.0),
-            "volume_m3": num(s.volume_m3),
-            "wall_area_m2": num(s.wall_area_m2),
-            "wall_radius_m": num(s.wall_radius_m),
-            "fluid_radius_m": num(s.fluid_radius_m),
-            "hoop_model_n": num(s.hoop_model_n),
-            "hoop_theory_n": num(s.hoop_theory_n),
-            "mean_neighbours": num(s.mean_neighbours),
-            "area_m2": num(sh.area),
-            "perimeter_m": num(sh.perimeter),
-            "diameter_m": num(sh.diameter),
-            "roundness": num(sh.roundness),
-            "rho0_kg_m3": finite(o.rho0_kg_m3),
-            "steps": o.steps,
-            "simulated_seconds": finite(o.simulated_s),
-            "wall_seconds": finite(self.wall_seconds),
-            "steps_per_second": finite(o.steps as f64 / self.wall_seconds),
-            "threads": self.threads,
-            "n_wall": self.n_wall,
-            "n_fluid": self.n_fluid,
-            "r0_m": finite(self.r0_m),
-            "mean_edge_m": finite(self.mean_edge_m),
-            "h0_m": finite(self.system.h0),
-            "flux_number": finite(self.derived.flux_number),
-            "tau_flux_s": finite(self.derived.tau_flux_s),
-            "warnings": self.warnings,
-        });
-        let limits = serde_json::to_value(&self.limits).expect("limits serialise");
-        let limits: serde_json::Map<String, Value> = limits
-            .as_object()
-            .expect("object")
-            .iter()
-            .map(|(k, x)| (k.clone(), x.as_f64().map_or(x.clone(), finite)))
-            .collect();
-        v["limits"] = Value::Object(limits);
-        // the seed's Table 2 reading: the MCE over a fixed window after the relaxation
-        v["mce_fixed_window_percent"] = fixed.map_or(Value::Null, |w| finite(w.mce_percent));
-        v["pressure_fixed_window_pa"] = fixed.map_or(Value::Null, |w| finite(w.mean_pressure_pa));
-        let bar = self.params.inflated_fraction * self.params.turgor_pa;
-        v["inflated"] = json!(fixed.map(|w| w.mean_pressure_pa >= bar));
-        v["scene"] = json!(self.scene.name());
-        v["protocol"] = json!(self.protocol.name());
-        v["terms"] = json!(self.terms);
-        v["pectin_pairs"] = json!(self.pectin_pairs);
-        v["states"] = self.states_json();
-        v
+        }
     }
-}
 
-impl SimulateResult {
-    /// One object per state: target and achieved X/X0 and the aggregate's mean A/A0, D/D0, R/R0.
-    fn states_json(&self) -> Value {
+    pub fn summary(&self) -> Summary {
+        let o = &self.outcome;
+        let s = &o.summary;
+        let sh = &o.shape;
+        let done = matches!(o.status, Status::Done);
+        let (monitor, unstable_step, unstable_t_s, unstable_state) = self.ended_by();
+        // the fresh state's window means stand only for a run that ended done
+        let num = |x: f64| if done { finite(x) } else { None };
+        let fixed = o.fixed_window.as_ref();
+        let bar = self.params.inflated_fraction * self.params.turgor_pa;
+        Summary {
+            status: self.status(),
+            reason: self.reason(),
+            monitor,
+            unstable_step,
+            unstable_t_s,
+            unstable_state,
+            steady: o.steady,
+            time_to_steady_s: o.time_to_steady_s,
+            mce_percent: num(s.mce_percent),
+            mce_wall_radius_percent: num(s.mce_wall_radius_percent),
+            mce_prescribed_percent: num(s.mce_prescribed_percent),
+            mean_pressure_pa: num(s.mean_pressure_pa),
+            fluid_mass_kg: num(s.fluid_mass_kg),
+            initial_fluid_mass_kg: finite(o.initial_fluid_mass_kg),
+            fluid_mass_gain: num(s.fluid_mass_kg / o.initial_fluid_mass_kg - 1.0),
+            volume_m3: num(s.volume_m3),
+            wall_area_m2: num(s.wall_area_m2),
+            wall_radius_m: num(s.wall_radius_m),
+            fluid_radius_m: num(s.fluid_radius_m),
+            hoop_model_n: num(s.hoop_model_n),
+            hoop_theory_n: num(s.hoop_theory_n),
+            mean_neighbours: num(s.mean_neighbours),
+            area_m2: num(sh.area),
+            perimeter_m: num(sh.perimeter),
+            diameter_m: num(sh.diameter),
+            roundness: num(sh.roundness),
+            rho0_kg_m3: finite(o.rho0_kg_m3),
+            steps: o.steps,
+            simulated_seconds: finite(o.simulated_s),
+            wall_seconds: finite(self.wall_seconds),
+            steps_per_second: finite(o.steps as f64 / self.wall_seconds),
+            threads: self.threads,
+            n_wall: self.n_wall,
+            n_fluid: self.n_fluid,
+            r0_m: finite(self.r0_m),
+            mean_edge_m: finite(self.mean_edge_m),
+            h0_m: finite(self.system.h0),
+            flux_number: finite(self.derived.flux_number),
+            tau_flux_s: finite(self.derived.tau_flux_s),
+            warnings: self.warnings.clone(),
+            limits: LimitsRecord::from(&self.limits),
+            mce_fixed_window_percent: fixed.and_then(|w| finite(w.mce_percent)),
+            pressure_fixed_window_pa: fixed.and_then(|w| finite(w.mean_pressure_pa)),
+            inflated: fixed.map(|w| w.mean_pressure_pa >= bar),
+            scene: self.scene,
+            protocol: self.protocol,
+            terms: self.terms.iter().map(|t| t.to_string()).collect(),
+            pectin_pairs: self.pectin_pairs,
+            states: self.state_summaries(),
+        }
+    }
+
+    /// One entry per state: target and achieved X/X0 and the aggregate's mean A/A0, D/D0, R/R0.
+    fn state_summaries(&self) -> Vec<StateSummary> {
         let fresh = self.states.first();
         let ratio = |s: &StateOutcome, f: &dyn Fn(&drying::CellState) -> f64| {
-            let Some(f0) = fresh else { return Value::Null };
+            let f0 = fresh?;
             let n = s.cells.len().max(1) as f64;
             finite(
                 s.cells
@@ -254,26 +246,34 @@ impl SimulateResult {
                     / n,
             )
         };
-        Value::Array(
-            self.states
-                .iter()
-                .map(|s| {
-                    let n = s.cells.len().max(1) as f64;
-                    json!({
-                        "state": s.index,
-                        "x_target": s.x_target,
-                        "x_over_x0": finite(s.cells.iter().map(|c| c.x_over_x0).sum::<f64>() / n),
-                        "area_ratio": ratio(s, &|c| c.shape.area),
-                        "diameter_ratio": ratio(s, &|c| c.shape.diameter),
-                        "roundness_ratio": ratio(s, &|c| c.shape.roundness),
-                        "mean_pressure_pa": finite(s.cells.iter().map(|c| c.summary.mean_pressure_pa).sum::<f64>() / n),
-                        "steady": s.steady,
-                        "self_intersections": s.cells.iter().map(|c| c.wrinkling.self_intersections).sum::<usize>(),
-                        "cavitated": s.cells.iter().any(|c| c.cavitated),
-                    })
-                })
-                .collect(),
-        )
+        self.states
+            .iter()
+            .map(|s| {
+                let n = s.cells.len().max(1) as f64;
+                StateSummary {
+                    state: s.index,
+                    x_target: s.x_target,
+                    x_over_x0: finite(s.cells.iter().map(|c| c.x_over_x0).sum::<f64>() / n),
+                    area_ratio: ratio(s, &|c| c.shape.area),
+                    diameter_ratio: ratio(s, &|c| c.shape.diameter),
+                    roundness_ratio: ratio(s, &|c| c.shape.roundness),
+                    mean_pressure_pa: finite(
+                        s.cells
+                            .iter()
+                            .map(|c| c.summary.mean_pressure_pa)
+                            .sum::<f64>()
+                            / n,
+                    ),
+                    steady: s.steady,
+                    self_intersections: s
+                        .cells
+                        .iter()
+                        .map(|c| c.wrinkling.self_intersections)
+                        .sum::<usize>(),
+                    cavitated: s.cells.iter().any(|c| c.cavitated),
+                }
+            })
+            .collect()
     }
 }
 

@@ -113,39 +113,14 @@ impl DamBreak {
         let xf = self.fluid_positions();
         let xw = self.boundary_positions();
         let (nf, nw) = (xf.len(), xw.len());
-        let zeros = |n| vec![DVec3::ZERO; n];
-        let state = State {
-            t: 0.0,
-            step: 0,
-            wall: WallState {
-                x: xw,
-                v: zeros(nw),
-                v_pred: zeros(nw),
-                a: zeros(nw),
-                mass: m,
-                cell: vec![0; nw],
-            },
-            fluid: FluidState {
-                x: xf,
-                v: zeros(nf),
-                v_pred: zeros(nf),
-                a: zeros(nf),
-                m: vec![m; nf],
-                rho: vec![RHO0; nf],
-                p: vec![0.0; nf],
-                p_rho2: vec![0.0; nf],
-                h: vec![h; nf],
-                rho0: vec![RHO0; nf],
-                vol0: vec![m / RHO0; nf],
-                grad_corr: Vec::new(),
-                xm: Vec::new(),
-                cell: vec![0; nf],
-            },
-            cells: vec![CellRange {
+        let state = State::at_start(
+            WallState::at_rest(xw, m, vec![0; nw]),
+            FluidState::at_rest(xf, m, RHO0, h, vec![0; nf]),
+            vec![CellRange {
                 wall: 0..nw,
                 fluid: 0..nf,
             }],
-        };
+        );
         let f0 = 8.0 * RHO0 * G * 1.0 * dx * dx * dx;
         let terms: Vec<Box<dyn ForceTerm>> = vec![
             Box::new(SphPressureViscosity {

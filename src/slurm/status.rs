@@ -4,8 +4,7 @@
 use super::scheduler::{self, JobState};
 use super::submission;
 use crate::manifest::Experiment;
-use crate::record;
-use crate::runner::plan::{self, RunState};
+use crate::record::{self, RunState};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -15,14 +14,7 @@ use std::path::Path;
 fn merged(slurm: Option<&JobState>, harness: &RunState) -> String {
     match (slurm, harness) {
         (Some(s), _) if s.is_active() => s.name(),
-        (
-            _,
-            RunState::Done
-            | RunState::Unstable(_)
-            | RunState::BudgetExceeded(_)
-            | RunState::Failed(_)
-            | RunState::Stopped(_),
-        ) => harness.name().to_string(),
+        (_, RunState::Ended(..)) => harness.name().to_string(),
         (_, RunState::Running(_)) => "running".into(),
         // a task that ended "completed" yet left no run.json should not happen: say what we see
         (Some(JobState::Completed), h) => format!("completed, {}", h.name()),
@@ -31,17 +23,13 @@ fn merged(slurm: Option<&JobState>, harness: &RunState) -> String {
     }
 }
 
-const ORDER: &[&str] = &[
-    "pending",
-    "running",
-    "done",
-    "unstable",
-    "budget_exceeded",
-    "failed",
-    "stopped",
-    "cancelled",
-    "timed out",
-];
+/// The words counted, in order: the harness's states (record::RunState), then the scheduler's
+/// own endings.
+fn order() -> Vec<&'static str> {
+    let mut v = RunState::NAMES.to_vec();
+    v.extend(["cancelled", "timed out"]);
+    v
+}
 
 /// The Slurm section of `harness status`, or `None` when nothing of `exp` was submitted.
 pub fn section(exp: &Experiment, out: &Path) -> Option<String> {
@@ -64,7 +52,8 @@ pub fn section(exp: &Experiment, out: &Path) -> Option<String> {
             .ok()
             .map(|m| m.get(&key).cloned().unwrap_or(JobState::Gone))
     };
-    let mut counts: BTreeMap<String, usize> = ORDER.iter().map(|s| (s.to_string(), 0)).collect();
+    let order = order();
+    let mut counts: BTreeMap<String, usize> = order.iter().map(|s| (s.to_string(), 0)).collect();
     let mut lines = String::new();
     let mut submitted = 0;
     for r in &exp.runs {
@@ -73,7 +62,7 @@ pub fn section(exp: &Experiment, out: &Path) -> Option<String> {
         };
         submitted += 1;
         let slurm = known((p.job.clone(), Some(p.task)));
-        let harness = plan::run_state(&record::run_dir(out, &exp.name, &r.id));
+        let harness = record::run_state(&record::run_dir(out, &exp.name, &r.id));
         let word = merged(slurm.as_ref(), &harness);
         *counts.entry(word.clone()).or_default() += 1;
         if word != "done" {
@@ -104,10 +93,10 @@ pub fn section(exp: &Experiment, out: &Path) -> Option<String> {
     }
     let mut rest: Vec<_> = counts
         .iter()
-        .filter(|(k, _)| !ORDER.contains(&k.as_str()))
+        .filter(|(k, _)| !order.contains(&k.as_str()))
         .collect();
     rest.sort();
-    for s in ORDER {
+    for s in &order {
         text.push_str(&format!("  {s:<12} {}\n", counts[*s]));
     }
     for (s, n) in rest {
@@ -132,9 +121,13 @@ mod tests {
             merged(Some(&JobState::Running), &RunState::Interrupted),
             "running"
         );
-        assert_eq!(merged(Some(&JobState::Completed), &RunState::Done), "done");
+        let done = || RunState::Ended(crate::record::RunStatus::Done, None);
+        assert_eq!(merged(Some(&JobState::Completed), &done()), "done");
         assert_eq!(
-            merged(Some(&JobState::Failed), &RunState::Unstable(why())),
+            merged(
+                Some(&JobState::Failed),
+                &RunState::Ended(crate::record::RunStatus::Unstable, Some(why()))
+            ),
             "unstable"
         );
         assert_eq!(
@@ -149,7 +142,7 @@ mod tests {
             merged(Some(&JobState::TimedOut), &RunState::Interrupted),
             "timed out"
         );
-        assert_eq!(merged(Some(&JobState::Gone), &RunState::Done), "done");
+        assert_eq!(merged(Some(&JobState::Gone), &done()), "done");
         assert_eq!(merged(None, &RunState::Interrupted), "interrupted");
     }
 }

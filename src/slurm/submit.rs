@@ -7,17 +7,70 @@ use super::quote::{self, sh_line};
 use super::scheduler;
 use super::script::{self, Directives, Paths};
 use super::submission::{self, Entry, Index, Jobs};
-use crate::cli::SubmitArgs;
 use crate::manifest::{self, Experiment, RunSpec};
-use crate::record::{self, provenance};
-use crate::runner::plan::{self, RunState};
+use crate::record::{self, RunState, RunStatus, provenance};
+use crate::runner::plan;
 use std::path::{Path, PathBuf};
+
+/// The options of `harness submit` beyond its folders: the `#SBATCH` directives of every script
+/// and how the runs are chosen and queued.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct SubmitOptions {
+    /// Partition (or comma-separated partitions) to submit to: #SBATCH --partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit of each task and of the report job: #SBATCH --time (MIN, MIN:SEC, H:MIN:SEC,
+    /// D-H, D-H:MIN or D-H:MIN:SEC).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs of each task: #SBATCH --cpus-per-task; a run uses that many threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub cpus_per_task: u32,
+    /// Memory of each task: #SBATCH --mem (e.g. 4000, 4000M, 4G).
+    #[arg(long)]
+    pub mem: Option<String>,
+    /// Account to charge: #SBATCH --account.
+    #[arg(long)]
+    pub account: Option<String>,
+    /// An extra directive written as `#SBATCH LINE` in every script, e.g. --sbatch=--qos=short
+    /// (repeat for several).
+    #[arg(long = "sbatch", value_name = "LINE", allow_hyphen_values = true)]
+    pub sbatch: Vec<String>,
+    /// At most K tasks at once (--array=...%K); when the grid needs several arrays, each
+    /// starts after the one before it ended, so K holds for the whole grid.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_parallel: Option<u32>,
+    /// Most tasks in one array [default: MaxArraySize from `scontrol show config`]; a larger
+    /// grid goes out as several arrays.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_array_size: Option<u64>,
+    /// The harness executable the batch scripts call [default: this one].
+    #[arg(long, value_name = "PATH")]
+    pub harness: Option<PathBuf>,
+    /// Also submit the runs recorded as unstable, failed or stopped.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Print the index and the batch scripts; write nothing and submit nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// The files and folders of a submission, as given on the command line.
+pub struct Places<'a> {
+    /// The manifest checked (its copy is what the tasks read).
+    pub manifest: &'a Path,
+    /// Where the tasks record their runs.
+    pub out: &'a Path,
+    /// Where the report job writes, and the reference data it reads.
+    pub reports: &'a Path,
+    pub data: &'a Path,
+}
 
 /// Arrays of at most this many tasks when the cluster cannot be asked (`--dry-run` off-cluster):
 /// Slurm's default MaxArraySize.
 const DEFAULT_MAX_ARRAY_SIZE: usize = 1001;
 
-fn directives(args: &SubmitArgs) -> Result<Directives, Vec<String>> {
+fn directives(args: &SubmitOptions) -> Result<Directives, Vec<String>> {
     let mut errs = Vec::new();
     let mut keep = |r: Result<(), String>| {
         if let Err(e) = r {
@@ -97,18 +150,11 @@ fn select<'a>(
                 .get(&(p.job.clone(), Some(p.task)))
                 .is_some_and(|st| st.is_active())
         });
-        match plan::run_state(&record::run_dir(out, &exp.name, &r.id)) {
-            RunState::Done => s.done += 1,
+        match record::run_state(&record::run_dir(out, &exp.name, &r.id)) {
+            RunState::Ended(RunStatus::Done, _) => s.done += 1,
             _ if queued => s.queued += 1,
             RunState::Running(_) => s.running_here += 1,
-            RunState::Unstable(_)
-            | RunState::BudgetExceeded(_)
-            | RunState::Failed(_)
-            | RunState::Stopped(_)
-                if !retry_failed =>
-            {
-                s.recorded += 1
-            }
+            RunState::Ended(..) if !retry_failed => s.recorded += 1,
             _ => s.todo.push(r),
         }
     }
@@ -125,9 +171,19 @@ fn utf8<'a>(flag: &str, p: &'a Path, errs: &mut Vec<String>) -> &'a str {
     })
 }
 
-/// Submits (or with `--dry-run` prints) the runs of `exp` that are not done; the text to show.
-pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
-    let directives = directives(args).map_err(Error::BadInput)?;
+/// The absolute paths a submission writes into its scripts and index.
+struct Resolved {
+    cwd: PathBuf,
+    out: PathBuf,
+    reports: PathBuf,
+    data: PathBuf,
+    harness: PathBuf,
+    /// The manifest as given (the report job names it so).
+    manifest_arg: String,
+}
+
+/// Every path made absolute against the working directory, and each checked to be UTF-8.
+fn resolve_paths(at: &Places, opts: &SubmitOptions) -> Result<Resolved, Error> {
     let cwd = std::env::current_dir()
         .map_err(|e| Error::Failed(format!("the working directory: {e}")))?;
     let abs = |p: &Path| -> PathBuf {
@@ -137,36 +193,41 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
             cwd.join(p)
         }
     };
-    let out = abs(&args.out);
-    let harness = match &args.harness {
+    let harness = match &opts.harness {
         Some(h) => abs(h),
         None => std::env::current_exe()
             .map_err(|e| Error::Failed(format!("cannot find this executable: {e}")))?,
     };
-    let (reports, data) = (abs(&args.reports), abs(&args.data));
+    let r = Resolved {
+        out: abs(at.out),
+        reports: abs(at.reports),
+        data: abs(at.data),
+        harness,
+        manifest_arg: String::new(),
+        cwd: cwd.clone(),
+    };
     let mut errs = Vec::new();
-    let manifest_arg = utf8("MANIFEST", &args.manifest, &mut errs).to_string();
+    let manifest_arg = utf8("MANIFEST", at.manifest, &mut errs).to_string();
     for (flag, p) in [
-        ("--out", &out),
-        ("--reports", &reports),
-        ("--data", &data),
-        ("--harness", &harness),
-        ("the working directory", &cwd),
+        ("--out", &r.out),
+        ("--reports", &r.reports),
+        ("--data", &r.data),
+        ("--harness", &r.harness),
+        ("the working directory", &r.cwd),
     ] {
         utf8(flag, p, &mut errs);
     }
     if !errs.is_empty() {
         return Err(Error::BadInput(errs));
     }
-    if !args.dry_run && !scheduler::on_path("sbatch") {
-        return Err(Error::Failed(
-            "sbatch is not on the PATH: submit from a machine of the cluster (or add --dry-run to see the scripts)".into(),
-        ));
-    }
-    // the copy the tasks read must be the manifest that was checked
-    let text = std::fs::read_to_string(&args.manifest)
-        .map_err(|e| Error::BadInput(vec![format!("{}: {e}", args.manifest.display())]))?;
-    let same = manifest::load_str(&args.manifest, &text).is_ok_and(|again| {
+    Ok(Resolved { manifest_arg, ..r })
+}
+
+/// The manifest's text, checked to be the one `exp` was expanded from (the tasks read this copy).
+fn frozen_text(manifest: &Path, exp: &Experiment) -> Result<String, Error> {
+    let text = std::fs::read_to_string(manifest)
+        .map_err(|e| Error::BadInput(vec![format!("{}: {e}", manifest.display())]))?;
+    let same = manifest::load_str(manifest, &text).is_ok_and(|again| {
         again
             .runs
             .iter()
@@ -176,35 +237,19 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
     if !same {
         return Err(Error::Failed(format!(
             "{} changed while it was being submitted; submit again",
-            args.manifest.display()
+            manifest.display()
         )));
     }
+    Ok(text)
+}
 
-    let sel = select(exp, &out, args.retry_failed, args.dry_run)?;
-    let left_out = format!(
-        "{} done, {} already queued, {} running here, {} recorded unstable/failed/stopped{}",
-        sel.done,
-        sel.queued,
-        sel.running_here,
-        sel.recorded,
-        if sel.recorded > 0 && !args.retry_failed {
-            " (--retry-failed submits them)"
-        } else {
-            ""
-        }
-    );
-    if sel.todo.is_empty() {
-        return Ok(format!(
-            "{}: nothing to submit of its {} runs: {left_out}\n",
-            exp.name,
-            exp.runs.len()
-        ));
-    }
-    let max_array = match args.max_array_size {
+/// The most tasks one array may have: `--max-array-size`, else the cluster's MaxArraySize.
+fn array_limit(opts: &SubmitOptions) -> Result<usize, Error> {
+    let max_array = match opts.max_array_size {
         Some(n) => n as usize,
         None => match scheduler::max_array_size() {
             Ok(n) => n,
-            Err(e) if args.dry_run => {
+            Err(e) if opts.dry_run => {
                 eprintln!("note: {e}; assuming MaxArraySize = {DEFAULT_MAX_ARRAY_SIZE}");
                 DEFAULT_MAX_ARRAY_SIZE
             }
@@ -216,10 +261,33 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
             "the cluster's MaxArraySize is 0: job arrays are off".into(),
         ));
     }
-    let chunks: Vec<&[&RunSpec]> = sel.todo.chunks(max_array).collect();
+    Ok(max_array)
+}
 
-    let sdir = submission::slurm_dir(&out, &exp.name);
-    let (number, dir) = if args.dry_run {
+/// A submission made up but not yet written or queued.
+struct Prepared<'a> {
+    number: usize,
+    dir: PathBuf,
+    chunks: Vec<&'a [&'a RunSpec]>,
+    index: Index,
+    scripts: Vec<String>,
+    report: String,
+    /// One line: what is submitted and what is left out.
+    summary: String,
+}
+
+fn prepare<'a>(
+    exp: &Experiment,
+    r: &Resolved,
+    opts: &SubmitOptions,
+    sel: &'a Selection<'a>,
+    max_array: usize,
+    left_out: &str,
+) -> Result<Prepared<'a>, Error> {
+    let directives = directives(opts).map_err(Error::BadInput)?;
+    let chunks: Vec<&[&RunSpec]> = sel.todo.chunks(max_array).collect();
+    let sdir = submission::slurm_dir(&r.out, &exp.name);
+    let (number, dir) = if opts.dry_run {
         let n = submission::next_number(&sdir);
         (n, sdir.join(n.to_string()))
     } else {
@@ -227,9 +295,9 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
     };
     let index = Index {
         experiment: exp.name.clone(),
-        manifest: manifest_arg.clone(),
-        cwd: cwd.to_string_lossy().into_owned(),
-        out: out.to_string_lossy().into_owned(),
+        manifest: r.manifest_arg.clone(),
+        cwd: r.cwd.to_string_lossy().into_owned(),
+        out: r.out.to_string_lossy().into_owned(),
         created_at: provenance::now_rfc3339(),
         arrays: chunks
             .iter()
@@ -244,11 +312,11 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
             .collect(),
     };
     let paths = Paths {
-        harness: &harness,
-        cwd: &cwd,
+        harness: &r.harness,
+        cwd: &r.cwd,
         submission: &dir,
     };
-    let scripts: Vec<String> = chunks
+    let scripts = chunks
         .iter()
         .enumerate()
         .map(|(k, c)| {
@@ -256,7 +324,7 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
                 &exp.name,
                 k,
                 c.len(),
-                args.max_parallel,
+                opts.max_parallel,
                 &directives,
                 &paths,
             )
@@ -264,21 +332,13 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
         .collect();
     let report = script::report(
         &exp.name,
-        &manifest_arg,
-        &reports,
-        &data,
-        &out,
+        &r.manifest_arg,
+        &r.reports,
+        &r.data,
+        &r.out,
         &directives,
         &paths,
     );
-    // with a throttle, array k waits for array k-1, so the throttle holds across arrays
-    let array_options = |k: usize, prev: &str| -> Vec<String> {
-        if k > 0 && args.max_parallel.is_some() {
-            vec![format!("--dependency=afterany:{prev}")]
-        } else {
-            vec![]
-        }
-    };
     let plural =
         |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
     let summary = format!(
@@ -287,83 +347,121 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
         plural(sel.todo.len(), "run", "runs"),
         plural(chunks.len(), "array", "arrays"),
     );
+    Ok(Prepared {
+        number,
+        dir,
+        chunks,
+        index,
+        scripts,
+        report,
+        summary,
+    })
+}
 
-    if args.dry_run {
-        let mut t = format!(
-            "# harness submit --dry-run: nothing written, nothing submitted\n# {summary}\n# submission folder {}\n",
-            dir.display()
-        );
-        for (k, c) in chunks.iter().enumerate() {
-            t.push_str(&format!("# index.json, array {k}: task  run_id  label\n"));
-            for (i, r) in c.iter().enumerate() {
-                t.push_str(&format!(
-                    "#   {i:>4}  {}  {}\n",
-                    r.id,
-                    r.label.escape_debug()
-                ));
-            }
-        }
-        for (k, s) in scripts.iter().enumerate() {
-            let name = submission::array_script(k);
-            let mut cmd = vec!["sbatch".to_string(), "--parsable".into()];
-            cmd.extend(array_options(
-                k,
-                &format!("<job of array {}>", k.saturating_sub(1)),
-            ));
-            cmd.push(name.clone());
-            t.push_str(&format!(
-                "\n#### {name}\n{s}# submitted from the submission folder with: {}\n",
-                sh_line(&cmd)
-            ));
-        }
-        let deps: Vec<String> = (0..chunks.len())
-            .map(|k| format!("<job of array {k}>"))
-            .collect();
-        t.push_str(&format!(
-            "\n#### {}\n{report}# submitted from the submission folder with: {}\n",
-            submission::REPORT_SCRIPT,
-            sh_line(&[
-                "sbatch",
-                "--parsable",
-                &format!("--dependency=afterany:{}", deps.join(":")),
-                submission::REPORT_SCRIPT
-            ])
-        ));
-        return Ok(t);
+/// The sbatch options of array `k`: with a throttle, array k waits for array k-1 (`prev`), so
+/// the throttle holds across arrays.
+fn array_options(opts: &SubmitOptions, k: usize, prev: &str) -> Vec<String> {
+    if k > 0 && opts.max_parallel.is_some() {
+        vec![format!("--dependency=afterany:{prev}")]
+    } else {
+        vec![]
     }
+}
 
+/// What `--dry-run` prints: the index and every script with the sbatch line that would queue it.
+fn dry_run_text(p: &Prepared, opts: &SubmitOptions) -> String {
+    let mut t = format!(
+        "# harness submit --dry-run: nothing written, nothing submitted\n# {}\n# submission folder {}\n",
+        p.summary,
+        p.dir.display()
+    );
+    for (k, c) in p.chunks.iter().enumerate() {
+        t.push_str(&format!("# index.json, array {k}: task  run_id  label\n"));
+        for (i, r) in c.iter().enumerate() {
+            t.push_str(&format!(
+                "#   {i:>4}  {}  {}\n",
+                r.id,
+                r.label.escape_debug()
+            ));
+        }
+    }
+    for (k, s) in p.scripts.iter().enumerate() {
+        let name = submission::array_script(k);
+        let mut cmd = vec!["sbatch".to_string(), "--parsable".into()];
+        cmd.extend(array_options(
+            opts,
+            k,
+            &format!("<job of array {}>", k.saturating_sub(1)),
+        ));
+        cmd.push(name.clone());
+        t.push_str(&format!(
+            "\n#### {name}\n{s}# submitted from the submission folder with: {}\n",
+            sh_line(&cmd)
+        ));
+    }
+    let deps: Vec<String> = (0..p.chunks.len())
+        .map(|k| format!("<job of array {k}>"))
+        .collect();
+    t.push_str(&format!(
+        "\n#### {}\n{}# submitted from the submission folder with: {}\n",
+        submission::REPORT_SCRIPT,
+        p.report,
+        sh_line(&[
+            "sbatch",
+            "--parsable",
+            &format!("--dependency=afterany:{}", deps.join(":")),
+            submission::REPORT_SCRIPT
+        ])
+    ));
+    t
+}
+
+/// Writes the submission folder (the index last: a folder without one was never submitted),
+/// then queues the arrays and the report job after them; the text to show.
+fn queue(
+    exp: &Experiment,
+    r: &Resolved,
+    opts: &SubmitOptions,
+    p: &Prepared,
+    manifest_text: &str,
+) -> Result<String, Error> {
+    let dir = &p.dir;
     let io = |what: &Path, e: std::io::Error| Error::Failed(format!("{}: {e}", what.display()));
-    plan::write_plan(exp, &out).map_err(|e| io(&out, e))?;
-    std::fs::create_dir_all(dir.join("logs")).map_err(|e| io(&dir, e))?;
+    plan::write_plan(exp, &r.out).map_err(|e| io(&r.out, e))?;
+    std::fs::create_dir_all(dir.join("logs")).map_err(|e| io(dir, e))?;
     let write = |name: &str, text: &str| {
-        let p = dir.join(name);
-        record::publish(&p, |f| std::io::Write::write_all(f, text.as_bytes()))
-            .map_err(|e| io(&p, e))
+        let path = dir.join(name);
+        record::publish(&path, |f| std::io::Write::write_all(f, text.as_bytes()))
+            .map_err(|e| io(&path, e))
     };
-    write(submission::MANIFEST, &text)?;
-    for (k, s) in scripts.iter().enumerate() {
+    write(submission::MANIFEST, manifest_text)?;
+    for (k, s) in p.scripts.iter().enumerate() {
         write(&submission::array_script(k), s)?;
     }
-    write(submission::REPORT_SCRIPT, &report)?;
-    // the index last: a folder without one was never submitted
-    submission::write_json(&dir.join(submission::INDEX), &index).map_err(|e| io(&dir, e))?;
+    write(submission::REPORT_SCRIPT, &p.report)?;
+    submission::write_json(&dir.join(submission::INDEX), &p.index).map_err(|e| io(dir, e))?;
 
     let mut jobs = Jobs {
         submitted_at: provenance::now_rfc3339(),
         ..Default::default()
     };
     let save = |jobs: &Jobs| {
-        submission::write_json(&dir.join(submission::JOBS), jobs).map_err(|e| io(&dir, e))
+        submission::write_json(&dir.join(submission::JOBS), jobs).map_err(|e| io(dir, e))
     };
-    let mut text = format!("{summary}\nsubmission {number}: {}\n", dir.display());
-    for (k, chunk) in chunks.iter().enumerate() {
+    let mut text = format!(
+        "{}\nsubmission {}: {}\n",
+        p.summary,
+        p.number,
+        dir.display()
+    );
+    for (k, chunk) in p.chunks.iter().enumerate() {
         let prev = jobs.arrays.last().cloned().unwrap_or_default();
         let script = dir.join(submission::array_script(k));
-        match scheduler::sbatch(&dir, &array_options(k, &prev), &script) {
+        match scheduler::sbatch(dir, &array_options(opts, k, &prev), &script) {
             Ok(id) => {
                 text.push_str(&format!(
                     "  array {k}: job {id}, tasks {}\n",
-                    script::array_spec(chunk.len(), args.max_parallel)
+                    script::array_spec(chunk.len(), opts.max_parallel)
                 ));
                 jobs.arrays.push(id);
                 save(&jobs)?;
@@ -377,7 +475,7 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
         }
     }
     let dep = format!("--dependency=afterany:{}", jobs.arrays.join(":"));
-    let id = scheduler::sbatch(&dir, &[dep], &dir.join(submission::REPORT_SCRIPT))
+    let id = scheduler::sbatch(dir, &[dep], &dir.join(submission::REPORT_SCRIPT))
         .map_err(|e| Error::Failed(format!("{e}\n{text}the arrays are queued; no report job")))?;
     text.push_str(&format!(
         "  report: job {id}, after the arrays (afterany)\n"
@@ -385,4 +483,43 @@ pub fn submit(exp: &Experiment, args: &SubmitArgs) -> Result<String, Error> {
     jobs.report = Some(id);
     save(&jobs)?;
     Ok(text)
+}
+
+/// Submits (or with `--dry-run` prints) the runs of `exp` that are not done; the text to show.
+pub fn submit(exp: &Experiment, at: &Places, opts: &SubmitOptions) -> Result<String, Error> {
+    // the directives are checked before anything else is looked at
+    directives(opts).map_err(Error::BadInput)?;
+    let r = resolve_paths(at, opts)?;
+    if !opts.dry_run && !scheduler::on_path("sbatch") {
+        return Err(Error::Failed(
+            "sbatch is not on the PATH: submit from a machine of the cluster (or add --dry-run to see the scripts)".into(),
+        ));
+    }
+    let text = frozen_text(at.manifest, exp)?;
+    let sel = select(exp, &r.out, opts.retry_failed, opts.dry_run)?;
+    let left_out = format!(
+        "{} done, {} already queued, {} running here, {} recorded unstable/failed/stopped{}",
+        sel.done,
+        sel.queued,
+        sel.running_here,
+        sel.recorded,
+        if sel.recorded > 0 && !opts.retry_failed {
+            " (--retry-failed submits them)"
+        } else {
+            ""
+        }
+    );
+    if sel.todo.is_empty() {
+        return Ok(format!(
+            "{}: nothing to submit of its {} runs: {left_out}\n",
+            exp.name,
+            exp.runs.len()
+        ));
+    }
+    let max_array = array_limit(opts)?;
+    let prepared = prepare(exp, &r, opts, &sel, max_array, &left_out)?;
+    if opts.dry_run {
+        return Ok(dry_run_text(&prepared, opts));
+    }
+    queue(exp, &r, opts, &prepared, &text)
 }

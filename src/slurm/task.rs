@@ -4,19 +4,30 @@
 
 use super::Error;
 use super::submission::{self, MANIFEST};
-use crate::cli::SlurmTaskArgs;
 use crate::manifest;
-use crate::record::{self, provenance};
-use crate::runner::execute::{self, Context, RunStatus};
-use crate::runner::plan::{self, RunState};
+use crate::record::{self, RunState, RunStatus, provenance};
+use crate::runner::execute::{self, Context};
 use std::path::{Path, PathBuf};
+
+/// Which task of which submission this is (`harness slurm-task SUBMISSION --array K`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct TaskRef {
+    /// The submission folder (runs/<experiment>/slurm/<n>).
+    pub submission: PathBuf,
+    /// Which array of the submission.
+    #[arg(long)]
+    pub array: usize,
+    /// The task index within the array [default: $SLURM_ARRAY_TASK_ID].
+    #[arg(long)]
+    pub task: Option<usize>,
+}
 
 fn env_number(key: &str) -> Option<usize> {
     std::env::var(key).ok()?.trim().parse().ok()
 }
 
 /// Runs the task's run; how it ended (an already done run is `Done` and is not simulated again).
-pub fn run_task(args: &SlurmTaskArgs) -> Result<RunStatus, Error> {
+pub fn run_task(args: &TaskRef) -> Result<RunStatus, Error> {
     let bad = |m: String| Error::BadInput(vec![m]);
     let dir = &args.submission;
     let index = submission::read_index(dir).map_err(bad)?;
@@ -51,8 +62,8 @@ pub fn run_task(args: &SlurmTaskArgs) -> Result<RunStatus, Error> {
         })?;
     let out = PathBuf::from(&index.out);
     let head = format!("{} {}", spec.id, spec.label);
-    match plan::run_state(&record::run_dir(&out, &exp.name, &spec.id)) {
-        RunState::Done => {
+    match record::run_state(&record::run_dir(&out, &exp.name, &spec.id)) {
+        RunState::Ended(RunStatus::Done, _) => {
             println!("{head}: already done, not simulated again");
             return Ok(RunStatus::Done);
         }

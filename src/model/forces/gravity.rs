@@ -4,7 +4,7 @@
 //!
 //! Conservative, with potential E = - sum_i m_i g . x_i.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use super::{Ctx, ForceTerm, Forces, Needs};
 use glam::DVec3;
 
 pub struct Gravity {
@@ -14,9 +14,6 @@ pub struct Gravity {
 impl ForceTerm for Gravity {
     fn name(&self) -> &'static str {
         "gravity"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position, Field::Mass]
     }
     fn needs(&self) -> Needs {
         Needs::default()

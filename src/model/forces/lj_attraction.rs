@@ -1,4 +1,4 @@
-//! Wall-fluid Lennard-Jones attraction (seed eq. 1 F^a and eq. 2 F^a; physics.md 2.5):
+//! Wall-fluid Lennard-Jones attraction (seed eq. 1 F^a and eq. 2 F^a; docs/model.md 2.5):
 //!
 //!   F_i = f_0^a [ (r_0/r)^n1 - (r_0/r)^n2 ] / r^2 x_ik   for r_0 <= r < r_c, else 0
 //!
@@ -8,7 +8,7 @@
 //! no force).
 
 use super::lj_form::{LjForm, add_wall_fluid, wall_fluid_energy};
-use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use super::{Ctx, ForceTerm, Forces, Needs};
 
 pub struct LjAttraction {
     pub form: LjForm,
@@ -20,18 +20,11 @@ impl ForceTerm for LjAttraction {
     fn name(&self) -> &'static str {
         "lj_attraction"
     }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
-    }
     fn needs(&self) -> Needs {
         Needs {
-            fluid_fluid: false,
-            wall_fluid: true,
+            wall_fluid: Some(self.rc),
             ..Needs::default()
         }
-    }
-    fn wall_fluid_range(&self) -> f64 {
-        self.rc
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
         add_wall_fluid(ctx, out, &self.form, self.form.r0, self.rc);

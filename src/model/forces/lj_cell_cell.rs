@@ -1,4 +1,4 @@
-//! Cell-cell Lennard-Jones repulsion across the middle lamella (seed eq. 4, F^rc; physics.md 2.10):
+//! Cell-cell Lennard-Jones repulsion across the middle lamella (seed eq. 4, F^rc; docs/model.md 2.10):
 //!
 //!   F_j = f_0^c [ (r_0c/r)^n1 - (r_0c/r)^n2 ] / r^2 x_jk   for r < r_0c, else 0
 //!
@@ -8,7 +8,7 @@
 //! Potential E = f_0^c [s^n1/n1 - s^n2/n2] - E(r_0c), s = r_0c/r. Only aggregates build it.
 
 use super::lj_form::{LjForm, add_wall_wall, wall_wall_energy};
-use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use super::{Ctx, ForceTerm, Forces, Needs};
 
 pub struct LjCellCell {
     pub form: LjForm,
@@ -18,17 +18,11 @@ impl ForceTerm for LjCellCell {
     fn name(&self) -> &'static str {
         "lj_cell_cell"
     }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
-    }
     fn needs(&self) -> Needs {
         Needs {
-            wall_cross: true,
+            wall_cross: Some(self.form.r0),
             ..Needs::default()
         }
-    }
-    fn wall_cross_range(&self) -> f64 {
-        self.form.r0
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
         if ctx.wall_forces {

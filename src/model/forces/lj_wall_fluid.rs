@@ -1,5 +1,5 @@
 //! The wall-fluid LJ repulsion (lj_repulsion.rs) and attraction (lj_attraction.rs) in one pass
-//! (seed eqs. 1 and 2, F^r + F^a; physics.md 2.5):
+//! (seed eqs. 1 and 2, F^r + F^a; docs/model.md 2.5):
 //!
 //!   F_i = f_0^r [ (r_0/r)^n1 - (r_0/r)^n2 ] / r^2 x_ik   for r < r_0
 //!   F_i = f_0^a [ (r_0/r)^n1 - (r_0/r)^n2 ] / r^2 x_ik   for r_0 <= r < r_c,   F_k = -F_i
@@ -9,7 +9,7 @@
 //! stay the reference: a test holds this pass equal to their sum. f_0 [N m], r [m] -> N.
 
 use super::lj_form::{LjForm, add_wall_fluid_pairs, wall_fluid_energy};
-use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use super::{Ctx, ForceTerm, Forces, Needs};
 
 pub struct LjWallFluid {
     /// The repulsion's form (f_0^r, r_0, n1, n2).
@@ -24,18 +24,11 @@ impl ForceTerm for LjWallFluid {
     fn name(&self) -> &'static str {
         "lj_wall_fluid"
     }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
-    }
     fn needs(&self) -> Needs {
         Needs {
-            fluid_fluid: false,
-            wall_fluid: true,
+            wall_fluid: Some(self.rc.max(self.repulsion.r0)),
             ..Needs::default()
         }
-    }
-    fn wall_fluid_range(&self) -> f64 {
-        self.rc.max(self.repulsion.r0)
     }
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces) {
         let unit = LjForm {

@@ -1,6 +1,6 @@
 //! Force terms of seed eqs. (1) and (2), one file each. A term adds into caller-owned force
-//! arrays and reads a [`Ctx`]; it declares the fields it reads and the neighbour lists it needs,
-//! so a scene builds only the terms it uses and searches only the pairs they need.
+//! arrays and reads a [`Ctx`]; it declares the neighbour lists it walks ([`Needs`]), so a scene
+//! builds only the terms it uses and searches only the pairs they need.
 
 pub mod gravity;
 pub mod lj_attraction;
@@ -74,47 +74,43 @@ impl Forces {
     }
 }
 
-/// Particle fields a term reads.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Field {
-    Position,
-    /// The predicted velocity of the force evaluation.
-    Velocity,
-    Mass,
-    Density,
-    Pressure,
-    SmoothingLength,
-    /// The dryness state X/X0.
-    Dryness,
+/// The neighbour lists a term walks, and how far: a scene builds exactly the lists its terms
+/// declare, each searched to the largest range any term asks of it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Needs {
+    /// Fluid-fluid pairs of one cell within the kernel support (`nb.ff`).
+    pub fluid_fluid: bool,
+    /// Wall-fluid pairs of one cell within this range [m] (`nb.wf`).
+    pub wall_fluid: Option<f64>,
+    /// Non-bonded wall-wall pairs of one cell within this range [m] (`nb.ww`).
+    pub wall_self: Option<f64>,
+    /// Wall-wall pairs of different cells within this range [m] (`nb.wx`).
+    pub wall_cross: Option<f64>,
 }
 
-/// Which neighbour lists a term walks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Needs {
-    pub fluid_fluid: bool,
-    pub wall_fluid: bool,
-    /// Non-bonded wall-wall pairs of one cell (`nb.ww`).
-    pub wall_self: bool,
-    /// Wall-wall pairs of different cells (`nb.wx`).
-    pub wall_cross: bool,
+impl Needs {
+    /// What a set of terms needs together: every list any of them walks, to the largest range.
+    pub fn of(terms: &[Box<dyn ForceTerm>]) -> Needs {
+        let max = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        terms
+            .iter()
+            .map(|t| t.needs())
+            .fold(Needs::default(), |a, b| Needs {
+                fluid_fluid: a.fluid_fluid || b.fluid_fluid,
+                wall_fluid: max(a.wall_fluid, b.wall_fluid),
+                wall_self: max(a.wall_self, b.wall_self),
+                wall_cross: max(a.wall_cross, b.wall_cross),
+            })
+    }
 }
 
 pub trait ForceTerm: Send + Sync {
     fn name(&self) -> &'static str;
-    fn reads(&self) -> &'static [Field];
+    /// The neighbour lists this term walks (none: it reads only the wall topology or nothing).
     fn needs(&self) -> Needs;
-    /// Interaction range of the wall-fluid pairs this term uses [m] (0 if none).
-    fn wall_fluid_range(&self) -> f64 {
-        0.0
-    }
-    /// Range of the same-cell wall-wall pairs this term uses [m] (0 if none).
-    fn wall_self_range(&self) -> f64 {
-        0.0
-    }
-    /// Range of the cross-cell wall-wall pairs this term uses [m] (0 if none).
-    fn wall_cross_range(&self) -> f64 {
-        0.0
-    }
     /// Adds this term's forces into `out`.
     fn add_forces(&self, ctx: &Ctx, out: &mut Forces);
     /// Potential energy of a conservative term [J]; `None` for dissipative terms.

@@ -1,4 +1,4 @@
-//! Pectin-layer springs between neighbouring cells (seed eq. 3, F^e,pectin; physics.md 2.10):
+//! Pectin-layer springs between neighbouring cells (seed eq. 3, F^e,pectin; docs/model.md 2.10):
 //!
 //!   F_j = -k_p (r_jk - d0_jk) x_jk / r_jk,   F_k = -F_j
 //!
@@ -7,7 +7,7 @@
 //! particle), d0 their initial gap [m]. k_p [N/m] = 1 for apple. Acts in tension and compression.
 //! Potential E = k_p (r - d0)^2 / 2 per pair.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, ForceTerm, Forces, Needs, gather};
 use glam::DVec3;
 
 pub struct PectinSpring {
@@ -62,9 +62,6 @@ impl PectinSpring {
 impl ForceTerm for PectinSpring {
     fn name(&self) -> &'static str {
         "pectin_spring"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
     }
     fn needs(&self) -> Needs {
         Needs::default()

@@ -1,12 +1,12 @@
 //! A prescribed internal pressure on the wall (validation scenes: the wall alone under a known
-//! load, physics.md 7 item 4):
+//! load, docs/model.md 7 item 4):
 //!
 //!   F_k = P dV/dx_k,   dV/dx_k = (1/3) sum of the area vectors of k's triangles   (E = -P V)
 //!
 //! P [Pa] outward; V the volume the cell's outward triangles enclose. Exactly the work-conjugate
 //! of the volume, so the equilibrium minimises E_wall - P V.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs};
+use super::{Ctx, ForceTerm, Forces, Needs};
 
 pub struct PrescribedPressure {
     pub pressure: f64,
@@ -15,9 +15,6 @@ pub struct PrescribedPressure {
 impl ForceTerm for PrescribedPressure {
     fn name(&self) -> &'static str {
         "prescribed_pressure"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
     }
     fn needs(&self) -> Needs {
         Needs::default()

@@ -1,5 +1,5 @@
 //! The SPH pressure (sph_pressure.rs) and Morris viscosity (sph_viscosity.rs) forces evaluated
-//! in one pass over the fluid-fluid pairs (seed eq. 1, F^p + F^v; physics.md 2.4):
+//! in one pass over the fluid-fluid pairs (seed eq. 1, F^p + F^v; docs/model.md 2.4):
 //!
 //!   F_i = - m_i sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W_ij
 //!         + m_i sum_j m_j (mu_i + mu_j)/(rho_i rho_j) (x_ij . grad_i W_ij)/(r_ij^2 + eta^2) v_ij
@@ -17,7 +17,7 @@
 //! (sph::gradient_correction); the viscosity keeps the plain kernel (its Morris form is a
 //! Laplacian estimate, not a gradient).
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather, scratch_prefix};
+use super::{Ctx, ForceTerm, Forces, Needs, gather, scratch_prefix};
 use crate::model::kernel::Kernel;
 use crate::model::params::KernelKind;
 use glam::DVec3;
@@ -103,20 +103,9 @@ impl ForceTerm for SphPressureViscosity {
     fn name(&self) -> &'static str {
         "sph_pressure_viscosity"
     }
-    fn reads(&self) -> &'static [Field] {
-        &[
-            Field::Position,
-            Field::Velocity,
-            Field::Mass,
-            Field::Density,
-            Field::Pressure,
-            Field::SmoothingLength,
-        ]
-    }
     fn needs(&self) -> Needs {
         Needs {
             fluid_fluid: true,
-            wall_fluid: false,
             ..Needs::default()
         }
     }

@@ -1,4 +1,4 @@
-//! SPH pressure force between fluid particles of one cell (seed eq. 1, F^p; physics.md 2.4):
+//! SPH pressure force between fluid particles of one cell (seed eq. 1, F^p; docs/model.md 2.4):
 //!
 //!   F_i^p = - m_i sum_j m_j ( P_i / rho_i^2 + P_j / rho_j^2 ) grad_i W(r_ij, h_ij)
 //!
@@ -9,7 +9,7 @@
 //! With `kernel-gradient = renormalised`, grad_i W_ij becomes (L_i + L_j)/2 grad_i W_ij
 //! (sph::gradient_correction): still antisymmetric in i, j, so momentum is still conserved.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, ForceTerm, Forces, Needs, gather};
 use glam::DVec3;
 
 pub struct SphPressure;
@@ -18,18 +18,9 @@ impl ForceTerm for SphPressure {
     fn name(&self) -> &'static str {
         "sph_pressure"
     }
-    fn reads(&self) -> &'static [Field] {
-        &[
-            Field::Position,
-            Field::Mass,
-            Field::Pressure,
-            Field::SmoothingLength,
-        ]
-    }
     fn needs(&self) -> Needs {
         Needs {
             fluid_fluid: true,
-            wall_fluid: false,
             ..Needs::default()
         }
     }

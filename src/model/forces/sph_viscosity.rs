@@ -1,12 +1,12 @@
 //! Morris et al. (1997) laminar viscosity between fluid particles of one cell (seed eq. 1, F^v;
-//! physics.md 2.4):
+//! docs/model.md 2.4):
 //!
 //!   F_i^v = m_i sum_j m_j (mu_i + mu_j) / (rho_i rho_j) (x_ij . grad_i W_ij) / (r_ij^2 + eta^2) v_ij
 //!
 //! eta^2 = c h_ij^2 (c = 0.01 by default) guards r -> 0. mu [Pa s]; v_ij from the predicted
 //! velocities. x_ij . grad W = r dW/dr <= 0, so the term damps relative motion (dissipative).
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, ForceTerm, Forces, Needs, gather};
 use glam::DVec3;
 
 pub struct SphViscosity {
@@ -20,19 +20,9 @@ impl ForceTerm for SphViscosity {
     fn name(&self) -> &'static str {
         "sph_viscosity"
     }
-    fn reads(&self) -> &'static [Field] {
-        &[
-            Field::Position,
-            Field::Velocity,
-            Field::Mass,
-            Field::Density,
-            Field::SmoothingLength,
-        ]
-    }
     fn needs(&self) -> Needs {
         Needs {
             fluid_fluid: true,
-            wall_fluid: false,
             ..Needs::default()
         }
     }

@@ -1,4 +1,4 @@
-//! Wall bending (seed eq. 2, F^b; physics.md 2.8): a signed dihedral angle on every interior mesh
+//! Wall bending (seed eq. 2, F^b; docs/model.md 2.8): a signed dihedral angle on every interior mesh
 //! edge, harmonic in the angle,
 //!
 //!   E_b = k_b wrap(phi - phi_0)^2 / 2,   F_a = - k_b wrap(phi - phi_0) d phi / d x_a
@@ -8,7 +8,7 @@
 //! phi = atan2((B x A) . G / |G|, A . B). phi_0 = the initial angle (near +-pi on the sphere, so the
 //! difference is always wrapped into (-pi, pi]). k_b [N m/rad]; zero force on the initial mesh.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather, scratch_prefix};
+use super::{Ctx, ForceTerm, Forces, Needs, gather, scratch_prefix};
 use crate::model::parallel;
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
@@ -71,9 +71,6 @@ pub fn wrap_angle(d: f64) -> f64 {
 impl ForceTerm for WallBending {
     fn name(&self) -> &'static str {
         "wall_bending"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
     }
     fn needs(&self) -> Needs {
         Needs::default()

@@ -1,4 +1,4 @@
-//! Wall contraction during drying (seed eq. 2, F^c; physics.md 2.9, 0.6, 0.7), both readings:
+//! Wall contraction during drying (seed eq. 2, F^c; docs/model.md 2.9, 0.6, 0.7), both readings:
 //!
 //!   rest_length (WC-1, default): every bond's rest length shrinks to l0 (1 - eps_b),
 //!     eps_b = min(0.8, beta_wc (1 - X/X0) xi_b), i.e. an extra bond force
@@ -9,7 +9,7 @@
 //! beta_wc [-], xi_b the per-bond multiplier (1 = uniform), k_wc [Pa]. Zero in the fresh state
 //! (X/X0 = 1); grows as the cell dries. The cap 0.8 keeps rest lengths positive.
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, ForceTerm, Forces, Needs, gather};
 use crate::model::params::WcModel;
 use glam::DVec3;
 
@@ -35,9 +35,6 @@ impl WallContraction {
 impl ForceTerm for WallContraction {
     fn name(&self) -> &'static str {
         "wall_contraction"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position, Field::Dryness]
     }
     fn needs(&self) -> Needs {
         Needs::default()

@@ -1,13 +1,13 @@
-//! Wall damping (seed eq. 2, F^d; physics.md 2.7), pairwise over the bonds:
+//! Wall damping (seed eq. 2, F^d; docs/model.md 2.7), pairwise over the bonds:
 //!
 //!   full:        F_k = - gamma sum_{j in bonds(k)} (v_k - v_j)
 //!   along_bond:  F_k = - gamma sum_j ((v_k - v_j) . e_kj) e_kj
 //!
 //! gamma [N s/m] (5e-6 for apple: about 0.5 of one bond's critical damping); v the predicted
 //! velocities. Dissipative; pairwise, so it conserves momentum. Its stiffness sets the binding
-//! time-step limit dt < m_w / (lambda_max gamma) (physics.md 0.5 item 3).
+//! time-step limit dt < m_w / (lambda_max gamma) (docs/model.md 0.5 item 3).
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, ForceTerm, Forces, Needs, gather};
 use crate::model::params::DampingModel;
 use glam::DVec3;
 
@@ -19,9 +19,6 @@ pub struct WallDamping {
 impl ForceTerm for WallDamping {
     fn name(&self) -> &'static str {
         "wall_damping"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position, Field::Velocity]
     }
     fn needs(&self) -> Needs {
         Needs::default()

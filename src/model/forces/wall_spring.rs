@@ -1,11 +1,11 @@
-//! Wall stiff force (seed eq. 2, F^e; physics.md 2.6): harmonic bonds of the triangulated network,
+//! Wall stiff force (seed eq. 2, F^e; docs/model.md 2.6): harmonic bonds of the triangulated network,
 //!
 //!   E_kj = k_s (r_kj - l0_kj)^2 / 2,   F_k = - sum_{j in bonds(k)} k_s (r_kj - l0_kj) x_kj / r_kj
 //!
 //! k_s [N/m] from G and t (default 4 G t / sqrt 3 = 249 N/m), l0 = initial bond length [m].
 //! The contraction of the rest length during drying is a separate term (wall_contraction).
 
-use super::{Ctx, Field, ForceTerm, Forces, Needs, gather};
+use super::{Ctx, ForceTerm, Forces, Needs, gather};
 use glam::DVec3;
 
 pub struct WallSpring {
@@ -15,9 +15,6 @@ pub struct WallSpring {
 impl ForceTerm for WallSpring {
     fn name(&self) -> &'static str {
         "wall_spring"
-    }
-    fn reads(&self) -> &'static [Field] {
-        &[Field::Position]
     }
     fn needs(&self) -> Needs {
         Needs::default()

@@ -1,0 +1,123 @@
+//! What one run of a grid is: its scene, protocol, material, parameters and recording, with its
+//! canonical id; and the experiment, the runs of one manifest. The words of every enum come from
+//! one list each (`named_enum!`).
+
+use super::id;
+use crate::model::params::Params;
+use crate::named::named_enum;
+use crate::scene::Scene;
+use std::path::PathBuf;
+
+named_enum! {
+    /// How a run drives its scene.
+    pub enum Protocol {
+        /// Flux-off relaxation, then inflation to turgor until steady (docs/model.md 0.5).
+        Inflation = "inflation",
+        /// Inflation, then every dryness state of `dryness-states` (docs/model.md 2.12, 0.6).
+        Drying = "drying",
+    }
+}
+
+named_enum! {
+    /// The parameter set a run starts from (docs/model.md 4.1; apple is the only published one).
+    pub enum Material {
+        /// The seed's Table 1 apple cell: the parameters' defaults.
+        Apple = "apple",
+    }
+}
+
+named_enum! {
+    /// Extra per-particle fields a frame may hold (x, y, z always).
+    pub enum FrameField {
+        Velocity = "velocity",
+        Density = "density",
+        Pressure = "pressure",
+        Mass = "mass",
+        SmoothingLength = "smoothing_length",
+    }
+}
+
+/// When a particle frame is recorded.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrameTime {
+    Start,
+    End,
+    /// At the first sample at or after this simulated time [s].
+    At(f64),
+}
+
+/// What a run records beyond its series and states. Part of the run id (its JSON form).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Recording {
+    pub frames: Vec<FrameTime>,
+    pub fields: Vec<FrameField>,
+}
+
+impl Recording {
+    /// No frames.
+    pub fn none() -> Recording {
+        Recording {
+            frames: Vec::new(),
+            fields: Vec::new(),
+        }
+    }
+}
+
+/// One fully resolved run of the grid.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub id: String,
+    pub label: String,
+    pub scene: Scene,
+    pub protocol: Protocol,
+    pub material: Material,
+    pub params: Params,
+    pub recording: Recording,
+    /// The axis values of this run, canonical text, in axis order (ablation last).
+    pub varying: Vec<(String, String)>,
+    pub ablation: Option<String>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    pub name: String,
+    pub description: String,
+    pub file: PathBuf,
+    /// Keys that vary across the grid (parameter keys, then "ablation").
+    pub axes: Vec<String>,
+    pub runs: Vec<RunSpec>,
+}
+
+impl RunSpec {
+    /// A one-run experiment's run of a given scene and protocol (`harness simulate`), labelled
+    /// "base".
+    pub fn base(params: Params, scene: Scene, protocol: Protocol, recording: Recording) -> RunSpec {
+        let material = Material::Apple;
+        RunSpec {
+            id: id::run_id(scene, protocol, material, &params, &recording),
+            label: "base".into(),
+            scene,
+            protocol,
+            material,
+            params,
+            recording,
+            varying: Vec::new(),
+            ablation: None,
+        }
+    }
+}
+
+impl Experiment {
+    /// The one-run experiment `name` of `spec` (`harness simulate`).
+    pub fn single(name: &str, description: &str, spec: RunSpec) -> Experiment {
+        Experiment {
+            name: name.into(),
+            description: description.into(),
+            file: "<flags>".into(),
+            axes: Vec::new(),
+            runs: vec![spec],
+        }
+    }
+}
