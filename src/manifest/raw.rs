@@ -221,6 +221,121 @@ impl<'a> Walker<'a> {
         out
     }
 
+    /// `[recording]`: every, frames, fields.
+    fn recording(&mut self, t: &DeTable, m: &mut RawManifest) {
+        let w = self; // the walker, named as in `parse`
+        for (rk, rv) in t {
+            match rk.get_ref().as_ref() {
+                "every" => {
+                    if let Some(s) = w.scalar(rv, "recording.every") {
+                        match s.v {
+                            RawValue::Int(n) => {
+                                m.every = Some(At {
+                                    v: n,
+                                    line: s.line,
+                                    col: s.col,
+                                })
+                            }
+                            other => w.err(
+                                rv.span(),
+                                "recording.every",
+                                format!(
+                                    "expected an integer number of steps, found {}",
+                                    other.kind()
+                                ),
+                            ),
+                        }
+                    }
+                }
+                "frames" => {
+                    if let Some(items) = w.array(rv, "recording.frames") {
+                        m.frames = items
+                            .iter()
+                            .filter_map(|x| w.scalar(x, "recording.frames"))
+                            .collect();
+                    }
+                }
+                "fields" => {
+                    if let Some(items) = w.array(rv, "recording.fields") {
+                        m.fields = items
+                            .iter()
+                            .filter_map(|x| w.string(x, "recording.fields"))
+                            .collect();
+                    }
+                }
+                _ => w.unknown(rk, "recording", &["every", "frames", "fields"]),
+            }
+        }
+    }
+
+    /// `[grid]`: product, zip, ablations, cases, exclude.
+    fn grid(&mut self, t: &DeTable, m: &mut RawManifest) {
+        let w = self; // the walker, named as in `parse`
+        for (gk, gv) in t {
+            match gk.get_ref().as_ref() {
+                "product" => {
+                    if let Some(pt) = w.table(gv, "grid.product") {
+                        m.product = w.axes(pt, "grid.product");
+                    }
+                }
+                "zip" => {
+                    let Some(items) = w.array(gv, "grid.zip") else {
+                        continue;
+                    };
+                    for item in items {
+                        if let Some(zt) = w.table(item, "grid.zip") {
+                            let axes = w.axes(zt, "grid.zip");
+                            m.zip.push(w.at(axes, item.span()));
+                        }
+                    }
+                }
+                "ablations" => {
+                    let Some(at) = w.table(gv, "grid.ablations") else {
+                        continue;
+                    };
+                    for (ak, av) in at {
+                        let key = format!("grid.ablations.{}", ak.get_ref());
+                        let Some(items) = w.array(av, &key) else {
+                            continue;
+                        };
+                        let terms = items.iter().filter_map(|x| w.string(x, &key)).collect();
+                        m.ablations
+                            .push((w.at(ak.get_ref().to_string(), ak.span()), terms));
+                    }
+                }
+                "cases" => {
+                    let Some(ct) = w.table(gv, "grid.cases") else {
+                        continue;
+                    };
+                    for (ck, cv) in ct {
+                        let key = format!("grid.cases.{}", ck.get_ref());
+                        let Some(t) = w.table(cv, &key) else {
+                            continue;
+                        };
+                        let e = w.entries(t, &key);
+                        m.cases.push((w.at(ck.get_ref().to_string(), ck.span()), e));
+                    }
+                }
+                "exclude" => {
+                    let Some(items) = w.array(gv, "grid.exclude") else {
+                        continue;
+                    };
+                    for item in items {
+                        if let Some(et) = w.table(item, "grid.exclude") {
+                            let e = w.entries(et, "grid.exclude");
+                            m.exclude.push(w.at(e, item.span()));
+                        }
+                    }
+                }
+                _ => w.unknown(
+                    gk,
+                    "grid",
+                    &["product", "zip", "ablations", "cases", "exclude"],
+                ),
+            }
+        }
+    }
+
     fn unknown(&mut self, k: &toml::Spanned<toml::de::DeString>, prefix: &str, allowed: &[&str]) {
         let key = if prefix.is_empty() {
             k.get_ref().to_string()
@@ -277,119 +392,13 @@ pub fn parse(file: &Path, text: &str) -> Result<(RawManifest, Vec<Diag>), Vec<Di
                 }
             }
             "recording" => {
-                let Some(t) = w.table(v, "recording") else {
-                    continue;
-                };
-                for (rk, rv) in t {
-                    match rk.get_ref().as_ref() {
-                        "every" => {
-                            if let Some(s) = w.scalar(rv, "recording.every") {
-                                match s.v {
-                                    RawValue::Int(n) => {
-                                        m.every = Some(At {
-                                            v: n,
-                                            line: s.line,
-                                            col: s.col,
-                                        })
-                                    }
-                                    other => w.err(
-                                        rv.span(),
-                                        "recording.every",
-                                        format!(
-                                            "expected an integer number of steps, found {}",
-                                            other.kind()
-                                        ),
-                                    ),
-                                }
-                            }
-                        }
-                        "frames" => {
-                            if let Some(items) = w.array(rv, "recording.frames") {
-                                m.frames = items
-                                    .iter()
-                                    .filter_map(|x| w.scalar(x, "recording.frames"))
-                                    .collect();
-                            }
-                        }
-                        "fields" => {
-                            if let Some(items) = w.array(rv, "recording.fields") {
-                                m.fields = items
-                                    .iter()
-                                    .filter_map(|x| w.string(x, "recording.fields"))
-                                    .collect();
-                            }
-                        }
-                        _ => w.unknown(rk, "recording", &["every", "frames", "fields"]),
-                    }
+                if let Some(t) = w.table(v, "recording") {
+                    w.recording(t, &mut m);
                 }
             }
             "grid" => {
-                let Some(t) = w.table(v, "grid") else {
-                    continue;
-                };
-                for (gk, gv) in t {
-                    match gk.get_ref().as_ref() {
-                        "product" => {
-                            if let Some(pt) = w.table(gv, "grid.product") {
-                                m.product = w.axes(pt, "grid.product");
-                            }
-                        }
-                        "zip" => {
-                            let Some(items) = w.array(gv, "grid.zip") else {
-                                continue;
-                            };
-                            for item in items {
-                                if let Some(zt) = w.table(item, "grid.zip") {
-                                    let axes = w.axes(zt, "grid.zip");
-                                    m.zip.push(w.at(axes, item.span()));
-                                }
-                            }
-                        }
-                        "ablations" => {
-                            let Some(at) = w.table(gv, "grid.ablations") else {
-                                continue;
-                            };
-                            for (ak, av) in at {
-                                let key = format!("grid.ablations.{}", ak.get_ref());
-                                let Some(items) = w.array(av, &key) else {
-                                    continue;
-                                };
-                                let terms =
-                                    items.iter().filter_map(|x| w.string(x, &key)).collect();
-                                m.ablations
-                                    .push((w.at(ak.get_ref().to_string(), ak.span()), terms));
-                            }
-                        }
-                        "cases" => {
-                            let Some(ct) = w.table(gv, "grid.cases") else {
-                                continue;
-                            };
-                            for (ck, cv) in ct {
-                                let key = format!("grid.cases.{}", ck.get_ref());
-                                let Some(t) = w.table(cv, &key) else {
-                                    continue;
-                                };
-                                let e = w.entries(t, &key);
-                                m.cases.push((w.at(ck.get_ref().to_string(), ck.span()), e));
-                            }
-                        }
-                        "exclude" => {
-                            let Some(items) = w.array(gv, "grid.exclude") else {
-                                continue;
-                            };
-                            for item in items {
-                                if let Some(et) = w.table(item, "grid.exclude") {
-                                    let e = w.entries(et, "grid.exclude");
-                                    m.exclude.push(w.at(e, item.span()));
-                                }
-                            }
-                        }
-                        _ => w.unknown(
-                            gk,
-                            "grid",
-                            &["product", "zip", "ablations", "cases", "exclude"],
-                        ),
-                    }
+                if let Some(t) = w.table(v, "grid") {
+                    w.grid(t, &mut m);
                 }
             }
             _ => w.unknown(k, "", TOP),

@@ -761,6 +761,25 @@ fn run_of(
     }
 }
 
+impl RunSpec {
+    /// A one-run experiment's run of a given scene and protocol (`harness simulate`), labelled
+    /// "base".
+    pub fn base(params: Params, scene: Scene, protocol: Protocol, recording: Recording) -> RunSpec {
+        let material = Material::Apple;
+        RunSpec {
+            id: id::run_id(scene, protocol, material, &params, &recording),
+            label: "base".into(),
+            scene,
+            protocol,
+            material,
+            params,
+            recording,
+            varying: Vec::new(),
+            ablation: None,
+        }
+    }
+}
+
 fn label_of(axes: &[String], assigns: &[&(String, String)]) -> String {
     let parts: Vec<String> = axes
         .iter()

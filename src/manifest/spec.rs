@@ -1,8 +1,7 @@
 //! What one run of a grid is: its scene, protocol, material, parameters and recording, with its
-//! canonical id; and the experiment, the runs of one manifest. The words of every enum come from
+//! canonical id (id.rs; resolve.rs makes runs); and the experiment, the runs of one manifest. The words of every enum come from
 //! one list each (`named_enum!`).
 
-use super::id;
 use crate::model::params::Params;
 use crate::named::named_enum;
 use crate::scene::Scene;
@@ -88,25 +87,6 @@ pub struct Experiment {
     /// Keys that vary across the grid (parameter keys, then "ablation").
     pub axes: Vec<String>,
     pub runs: Vec<RunSpec>,
-}
-
-impl RunSpec {
-    /// A one-run experiment's run of a given scene and protocol (`harness simulate`), labelled
-    /// "base".
-    pub fn base(params: Params, scene: Scene, protocol: Protocol, recording: Recording) -> RunSpec {
-        let material = Material::Apple;
-        RunSpec {
-            id: id::run_id(scene, protocol, material, &params, &recording),
-            label: "base".into(),
-            scene,
-            protocol,
-            material,
-            params,
-            recording,
-            varying: Vec::new(),
-            ablation: None,
-        }
-    }
 }
 
 impl Experiment {
