@@ -47,11 +47,16 @@ fn status_text(manifest: &Path, out: &Path) -> String {
     String::from_utf8_lossy(&status.stdout).to_string()
 }
 
+/// The run folders (`run_id=*`) of an experiment, sorted; hidden staging folders left out.
 fn run_dirs(out: &Path, exp: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(out.join(exp))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
+        .filter(|p| {
+            p.is_dir()
+                && p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("run_id="))
+        })
         .collect();
     v.sort();
     v
@@ -299,40 +304,243 @@ fn a_killed_run_leaves_no_complete_looking_file_and_is_redone() {
     assert!(left.is_empty(), "{left:?}");
 }
 
+/// Two tiny quads (4 cells: pectin springs and cell-cell repulsion between them) dried to one
+/// state, frames of every field: what the thread and job counts must not change.
+const TINY_QUADS: &str = r#"
+name = "tq"
+[base]
+scene = "quad"
+protocol = "drying"
+[base.params]
+n-wall = 200
+n-fluid = 250
+smoothing-length = "13 um"
+lj-resolution-scaling = true
+relax-time = "1 us"
+max-time = "2 us"
+min-time = "1 us"
+dryness-states = "0.9"
+state-min-time = "1 us"
+state-max-time = "3 us"
+[recording]
+every = 25
+frames = ["start", 2e-6, "end"]
+fields = ["velocity", "pressure", "density", "mass", "smoothing_length"]
+[grid.product]
+wc-seed = [1, 2]
+"#;
+
+/// The columns of a Parquet file as text, one string per column (every value, nulls included),
+/// leaving out `skip`.
+fn columns_text(path: &Path, skip: &[&str]) -> Vec<(String, String)> {
+    let f = std::fs::File::open(path).unwrap();
+    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
+        .unwrap()
+        .build()
+        .unwrap();
+    let mut cols: Vec<(String, String)> = Vec::new();
+    for batch in reader {
+        let batch = batch.unwrap();
+        for (k, field) in batch.schema().fields().iter().enumerate() {
+            if skip.contains(&field.name().as_str()) {
+                continue;
+            }
+            let text = format!("{:?}", batch.column(k));
+            match cols.iter_mut().find(|(n, _)| n == field.name()) {
+                Some((_, t)) => t.push_str(&text),
+                None => cols.push((field.name().clone(), text)),
+            }
+        }
+    }
+    cols
+}
+
 #[test]
-fn results_do_not_depend_on_the_thread_count() {
+fn results_do_not_depend_on_the_threads_or_the_jobs() {
+    // every particle gathers its own forces in a fixed order: 1, 2 or 3 threads and 1 or 2
+    // jobs give the same bits, series, frames and states, for a drying quad (pectin and
+    // cell-cell pairs across the cells included)
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_manifest(dir.path(), TINY_QUADS);
+    let outs: Vec<(PathBuf, &[&str])> = vec![
+        (dir.path().join("t1"), &["--threads", "1"]),
+        (
+            dir.path().join("t2"),
+            &["--threads", "2", "--oversubscribe"],
+        ),
+        (
+            dir.path().join("t3"),
+            &["--threads", "3", "--oversubscribe"],
+        ),
+        (
+            dir.path().join("j2"),
+            &["--jobs", "2", "--threads", "1", "--oversubscribe"],
+        ),
+    ];
+    for (out, flags) in &outs {
+        let r = harness()
+            .arg("run")
+            .arg(&m)
+            .arg("--out")
+            .arg(out)
+            .arg("--quiet")
+            .args(*flags)
+            .output()
+            .unwrap();
+        assert!(
+            r.status.success(),
+            "{flags:?}: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+    }
+    let base = run_dirs(&outs[0].0, "tq");
+    assert_eq!(base.len(), 2);
+    for d in &base {
+        // the runs really are aggregates that dried: pectin springs and a dryness state
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
+        assert!(rec["summary"]["pectin_pairs"].as_u64().unwrap() > 0);
+        assert_eq!(rec["summary"]["states"].as_array().unwrap().len(), 2);
+    }
+    for (out, flags) in &outs[1..] {
+        let other = run_dirs(out, "tq");
+        assert_eq!(other.len(), base.len(), "{flags:?}");
+        for (a, b) in base.iter().zip(&other) {
+            assert_eq!(a.file_name(), b.file_name(), "the same run ids");
+            for f in ["series.parquet", "frames.parquet"] {
+                assert!(
+                    std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+                    "{flags:?}: {f} of {} differs byte for byte",
+                    a.display()
+                );
+            }
+            // the states but their wall-clock times and the convex hull's ratio, which the
+            // hull crate does not compute to the same bits twice (issue 23 replaces it)
+            let skip = ["wall_seconds", "hull_area_ratio"];
+            let (ca, cb) = (
+                columns_text(&a.join("states.parquet"), &skip),
+                columns_text(&b.join("states.parquet"), &skip),
+            );
+            assert_eq!(ca.len(), STATES.len() - skip.len());
+            for ((name, x), (_, y)) in ca.iter().zip(&cb) {
+                assert_eq!(x, y, "{flags:?}: states column {name} of {}", a.display());
+            }
+        }
+    }
+}
+
+/// The files and folders directly in `dir`, by name.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|it| {
+            it.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_run_killed_at_each_stage_of_publication_leaves_running_json_or_all_records_and_resumes() {
+    // the stages of record::kill_point, in the order a run passes them
+    let stages = [
+        "prepared",
+        "write:frames.parquet",
+        "written:frames.parquet",
+        "write:series.parquet",
+        "written:states.parquet",
+        "write:run.json",
+        "written:run.json",
+        "swapped",
+    ];
+    let records = [
+        "frames.parquet",
+        "run.json",
+        "series.parquet",
+        "states.parquet",
+    ];
+    for stage in stages {
+        let dir = tempfile::tempdir().unwrap();
+        let m = write_manifest(dir.path(), TINY);
+        let out = dir.path().join("runs");
+        let killed = harness()
+            .arg("run")
+            .arg(&m)
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet", "--threads", "1"])
+            .env(cellsph::record::KILL_AT, stage)
+            .output()
+            .unwrap();
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(
+            killed.status.signal(),
+            Some(9),
+            "{stage}: the hook kills the run"
+        );
+        let dirs = run_dirs(&out, "tiny");
+        assert_eq!(dirs.len(), 1, "{stage}");
+        let names = names_in(&dirs[0]);
+        let done = stage == "swapped";
+        if done {
+            assert_eq!(names, records, "{stage}: all of the records");
+        } else {
+            assert_eq!(names, ["running.json"], "{stage}: running.json alone");
+        }
+        // the next run redoes what was not finished, and leaves no staging behind
+        let again = run(&m, &out, &[]);
+        assert!(
+            again.status.success(),
+            "{stage}: {}",
+            String::from_utf8_lossy(&again.stderr)
+        );
+        let err = String::from_utf8_lossy(&again.stderr);
+        let expect = if done { "1 already recorded" } else { "1 done" };
+        assert!(err.contains(expect), "{stage}: {err}");
+        assert_eq!(names_in(&dirs[0]), records, "{stage}");
+        let hidden: Vec<String> = names_in(&out.join("tiny"))
+            .into_iter()
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(hidden.is_empty(), "{stage}: {hidden:?}");
+    }
+}
+
+#[test]
+fn a_stale_running_json_whose_pid_is_now_another_process_is_redone() {
     let dir = tempfile::tempdir().unwrap();
     let m = write_manifest(dir.path(), TINY);
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    assert!(run(&m, &a, &[]).status.success());
-    let two = harness()
+    let out = dir.path().join("runs");
+    // a run killed before it published, as the hook leaves it
+    let killed = harness()
         .arg("run")
         .arg(&m)
         .arg("--out")
-        .arg(&b)
-        .args(["--quiet", "--threads", "2", "--oversubscribe"])
+        .arg(&out)
+        .args(["--quiet", "--threads", "1"])
+        .env(cellsph::record::KILL_AT, "prepared")
         .output()
         .unwrap();
-    assert!(two.status.success());
-    let summary = |out: &Path| -> serde_json::Value {
-        let d = &run_dirs(out, "tiny")[0];
-        let rec: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
-        rec["summary"].clone()
-    };
-    let (sa, sb) = (summary(&a), summary(&b));
-    assert_eq!(sa["threads"], 1);
-    assert_eq!(sb["threads"], 2);
-    for key in [
-        "mce_percent",
-        "mean_pressure_pa",
-        "fluid_mass_kg",
-        "volume_m3",
-        "area_m2",
-        "steps",
-    ] {
-        assert_eq!(sa[key], sb[key], "{key} differs between 1 and 2 threads");
-    }
+    assert!(!killed.status.success());
+    let run_dir = run_dirs(&out, "tiny").remove(0);
+    // its pid now belongs to a live process that is not the harness (a sleeping child)
+    let mut other = Command::new("sleep").arg("60").spawn().unwrap();
+    let marker = run_dir.join("running.json");
+    let mut rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&marker).unwrap()).unwrap();
+    rec["pid"] = other.id().into();
+    std::fs::write(&marker, rec.to_string()).unwrap();
+    let status = status_text(&m, &out);
+    let again = run(&m, &out, &[]);
+    other.kill().unwrap();
+    other.wait().unwrap();
+    assert!(status.contains("interrupted  1"), "{status}");
+    assert!(
+        String::from_utf8_lossy(&again.stderr).contains("1 done"),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
 }
 
 #[test]

@@ -1,12 +1,14 @@
 //! `harness submit --slurm`: the scripts it writes (checked with a stand-in `sbatch` and run by a
-//! shell, on any machine), and on a real Slurm cluster the promises of the issue: a throttled
-//! quickstart array gives the numbers of a local run, a cancelled array is completed by the next
-//! submit without redoing a done run, a grid larger than MaxArraySize goes out as several arrays,
-//! and shell metacharacters in paths and labels are never executed.
+//! shell, on any machine), and on a real Slurm cluster: a throttled array runs every run and then
+//! its report job, a task on two CPUs gives the bits of a local one-thread run, a cancelled array
+//! is completed by the next submit without redoing a done run, a grid larger than MaxArraySize
+//! goes out as several arrays, and shell metacharacters in paths and labels are never executed.
 //!
 //! The cluster tests need `sbatch` on the PATH and a cluster named `ci` (the one `.ci/slurm-up.sh`
 //! starts; set CELLSPH_SLURM_TESTS=1 to run them on another): otherwise they say they skipped and
-//! pass. They share the cluster, so they take turns (`CLUSTER`).
+//! pass, unless CELLSPH_REQUIRE_SLURM=1 (as `.ci/run` sets it), which makes a skip a failure. They
+//! share the cluster, so they take turns (`CLUSTER`): a test that restarts slurmctld holds the
+//! turn, so the cluster is looked at only once the turn is taken.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -71,12 +73,16 @@ fn ok(out: &Output, what: &str) -> String {
     text(&out.stdout)
 }
 
-/// Says on the terminal (past the test harness's capture) that a test did not run.
+/// Says on the terminal (past the test harness's capture) that a test did not run; with
+/// CELLSPH_REQUIRE_SLURM=1 (CI, where the cluster must be up) a skip fails the test instead.
 fn skip(why: &str) {
     let test = std::thread::current()
         .name()
         .unwrap_or("a test")
         .to_string();
+    if std::env::var("CELLSPH_REQUIRE_SLURM").as_deref() == Ok("1") {
+        panic!("{test} could not run and CELLSPH_REQUIRE_SLURM=1: {why}");
+    }
     let _ = writeln!(std::io::stderr(), "skipped {test}: {why}");
 }
 
@@ -462,8 +468,11 @@ fn config_value(key: &str) -> Option<String> {
     })
 }
 
-/// The cluster, for one test at a time; `None` (and a message) when there is none to use.
+/// The cluster, for one test at a time; `None` (and a message) when there is none to use. The
+/// turn is taken first: a test restarting slurmctld holds it, and a cluster looked at during the
+/// restart would seem absent.
 fn cluster() -> Option<MutexGuard<'static, ()>> {
+    let turn = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     if !on_path("sbatch") {
         skip("sbatch is not on the PATH: no Slurm cluster to test against");
         return None;
@@ -475,7 +484,7 @@ fn cluster() -> Option<MutexGuard<'static, ()>> {
         ));
         return None;
     }
-    Some(CLUSTER.lock().unwrap_or_else(|e| e.into_inner()))
+    Some(turn)
 }
 
 /// Waits until none of `jobs` is pending or running (a ceiling, not a timing: a stuck cluster
@@ -537,31 +546,21 @@ fn submit_in(cwd: &Path, manifest: &str, out: &Path, extra: &[&str]) -> String {
     ok(&r, "harness submit")
 }
 
+/// Four tiny runs (a second or so each): what a throttled array and its report job need.
+fn four_runs() -> String {
+    format!("{TINY}[grid.product]\nrelax-time = [\"1 us\", \"1.1 us\", \"1.2 us\", \"1.3 us\"]\n")
+}
+
 #[test]
-fn slurm_quickstart_as_a_throttled_array_gives_the_outputs_of_a_local_run() {
+fn slurm_a_throttled_array_runs_every_run_then_the_report_job() {
     let Some(_cluster) = cluster() else { return };
     let tmp = tempfile::tempdir().unwrap();
-    let (local, remote) = (tmp.path().join("local"), tmp.path().join("slurm"));
-    // the local run goes on beside the array
-    let local_run = harness()
-        .current_dir(repo())
-        .args([
-            "run",
-            "experiments/quickstart.toml",
-            "--quiet",
-            "--threads",
-            "1",
-            "--out",
-        ])
-        .arg(&local)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    std::fs::write(tmp.path().join("m.toml"), four_runs()).unwrap();
+    let remote = tmp.path().join("slurm");
     let reports = tmp.path().join("reports");
     let s = submit_in(
-        &repo(),
-        "experiments/quickstart.toml",
+        tmp.path(),
+        "m.toml",
         &remote,
         &[
             "--max-parallel",
@@ -571,7 +570,7 @@ fn slurm_quickstart_as_a_throttled_array_gives_the_outputs_of_a_local_run() {
         ],
     );
     assert!(s.contains("4 runs as 1 array"), "{s}");
-    let sub = remote.join("quickstart/slurm/1");
+    let sub = remote.join("tiny/slurm/1");
     let jobs = submission_jobs(&sub);
     let (array, report) = (&jobs[0], &jobs[1]);
     assert!(
@@ -580,13 +579,8 @@ fn slurm_quickstart_as_a_throttled_array_gives_the_outputs_of_a_local_run() {
             .all(|t| t == "2")
     );
     wait_for(&jobs);
-    ok(
-        &local_run.wait_with_output().unwrap(),
-        "the local harness run",
-    );
-
-    // every run done, through the harness, with the threads Slurm gave
-    let dirs = run_dirs(&remote.join("quickstart"));
+    // every run done, through the harness
+    let dirs = run_dirs(&remote.join("tiny"));
     assert_eq!(dirs.len(), 4);
     for d in &dirs {
         assert_eq!(status_of(d).as_deref(), Some("done"), "{}", d.display());
@@ -600,46 +594,11 @@ fn slurm_quickstart_as_a_throttled_array_gives_the_outputs_of_a_local_run() {
         ends.iter().all(|e| e <= started),
         "report started {started}, tasks ended {ends:?}"
     );
-    assert!(reports.join("quickstart/README.md").exists());
-    // same run ids, same numbers as the local run
-    let names = |ds: &[PathBuf]| -> Vec<String> {
-        ds.iter()
-            .map(|d| d.file_name().unwrap().to_string_lossy().into_owned())
-            .collect()
-    };
-    let local_dirs = run_dirs(&local.join("quickstart"));
-    assert_eq!(names(&dirs), names(&local_dirs));
-    for (a, b) in dirs.iter().zip(&local_dirs) {
-        for f in ["series.parquet", "frames.parquet"] {
-            assert!(
-                std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
-                "{} differs from the local run's",
-                a.join(f).display()
-            );
-        }
-        let (sa, sb) = (json(&a.join("run.json")), json(&b.join("run.json")));
-        for key in [
-            "mce_percent",
-            "mean_pressure_pa",
-            "fluid_mass_kg",
-            "volume_m3",
-            "area_m2",
-            "diameter_m",
-            "steps",
-        ] {
-            assert_eq!(
-                sa["summary"][key],
-                sb["summary"][key],
-                "{key} of {}",
-                a.display()
-            );
-        }
-        assert_eq!(sa["manifest"], sb["manifest"]);
-    }
+    assert!(reports.join("tiny/README.md").exists());
     // the scheduler's view beside the harness's, and nothing left to submit
     let st = harness()
-        .current_dir(repo())
-        .args(["status", "experiments/quickstart.toml", "--out"])
+        .current_dir(tmp.path())
+        .args(["status", "m.toml", "--out"])
         .arg(&remote)
         .output()
         .unwrap();
@@ -654,11 +613,56 @@ fn slurm_quickstart_as_a_throttled_array_gives_the_outputs_of_a_local_run() {
         "{st}"
     );
     assert!(slurm.contains("  done         4\n"), "{st}");
-    let again = submit_in(&repo(), "experiments/quickstart.toml", &remote, &[]);
+    let again = submit_in(tmp.path(), "m.toml", &remote, &[]);
     assert!(
         again.contains("nothing to submit") && again.contains("4 done"),
         "{again}"
     );
+}
+
+#[test]
+fn slurm_a_task_on_two_cpus_gives_the_bits_of_a_local_one_thread_run() {
+    let Some(_cluster) = cluster() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    // one run of a tiny pair (pectin springs and cell-cell repulsion cross the cells), frames of
+    // every field
+    let m = format!(
+        "{TINY}[base]\nscene = \"pair\"\n[recording]\nframes = [\"start\", \"end\"]\nfields = [\"velocity\", \"pressure\", \"density\"]\n"
+    );
+    std::fs::write(tmp.path().join("m.toml"), m).unwrap();
+    let (local, remote) = (tmp.path().join("local"), tmp.path().join("slurm"));
+    let local_run = harness()
+        .current_dir(tmp.path())
+        .args(["run", "m.toml", "--quiet", "--threads", "1", "--out"])
+        .arg(&local)
+        .output()
+        .unwrap();
+    ok(&local_run, "the local harness run");
+    submit_in(tmp.path(), "m.toml", &remote, &["--cpus-per-task", "2"]);
+    wait_for(&submission_jobs(&remote.join("tiny/slurm/1")));
+    let (a, b) = (
+        run_dirs(&remote.join("tiny")),
+        run_dirs(&local.join("tiny")),
+    );
+    assert_eq!(a.len(), 1);
+    assert_eq!(
+        a[0].file_name(),
+        b[0].file_name(),
+        "the same run id on the cluster and here"
+    );
+    let (ra, rb) = (json(&a[0].join("run.json")), json(&b[0].join("run.json")));
+    assert_eq!(ra["status"], "done");
+    assert_eq!(ra["threads"], 2, "the task ran on the CPUs Slurm gave it");
+    assert_eq!(rb["threads"], 1);
+    for f in ["series.parquet", "frames.parquet"] {
+        assert!(
+            std::fs::read(a[0].join(f)).unwrap() == std::fs::read(b[0].join(f)).unwrap(),
+            "{f} of the 2-CPU task differs from the local 1-thread run's"
+        );
+    }
+    for key in ["mce_percent", "mean_pressure_pa", "fluid_mass_kg", "steps"] {
+        assert_eq!(ra["summary"][key], rb["summary"][key], "{key}");
+    }
 }
 
 #[test]

@@ -19,6 +19,24 @@ use std::path::{Path, PathBuf};
 /// Suffix of files being written. No `*.parquet` or `*.json` glob matches it.
 pub const PARTIAL: &str = ".partial";
 
+/// The environment variable that names a stage of publication at which the process kills itself
+/// (SIGKILL), for the tests that check what a run killed at that moment leaves: `write:<file>`
+/// (the file written and synced under its temporary name, not renamed), `written:<file>` (just
+/// renamed into place), `prepared` (the run's folder holds running.json and its staging folder
+/// is empty), `swapped` (the records swapped in, the old folder not yet removed). Unset, it costs
+/// one lookup per published file.
+pub const KILL_AT: &str = "CELLSPH_KILL_AT";
+
+/// Kills this process if `KILL_AT` names `stage` (a test-only hook: nothing sets it in use).
+pub fn kill_point(stage: &str) {
+    if std::env::var_os(KILL_AT).is_some_and(|v| v == stage) {
+        // SAFETY: kill(2) on our own pid; SIGKILL ends the process here, as a kill from outside would
+        unsafe {
+            libc::kill(libc::getpid(), libc::SIGKILL);
+        }
+    }
+}
+
 /// Writes `path` through a temporary sibling `<name>.<pid>.partial`, synced, then renamed into
 /// place, so a reader sees either nothing or the whole file. The pid keeps two processes that
 /// publish the same file (two `harness run` on one experiment writing its plan) off each other's
@@ -39,7 +57,10 @@ pub fn publish(
         write(&mut f)?;
         f.flush()?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        kill_point(&format!("write:{name}"));
+        std::fs::rename(&tmp, path)?;
+        kill_point(&format!("written:{name}"));
+        Ok(())
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -95,10 +116,12 @@ pub fn run_state(dir: &Path) -> RunState {
             RunState::Pending
         };
     };
+    // the process that wrote it, if it still runs on this host (not a later one with its pid)
     let alive = running.host == provenance::host()
         && running.pid != 0
-        && Path::new(&format!("/proc/{}", running.pid)).exists()
-        && running.pid != std::process::id();
+        && running.pid != std::process::id()
+        && running.pid_start.is_some()
+        && provenance::process_start(running.pid) == running.pid_start;
     if alive {
         RunState::Running(running.pid)
     } else {
@@ -115,6 +138,31 @@ pub fn clear_staging(out: &Path, experiment: &str, id: &str) -> std::io::Result<
     };
     for e in entries.flatten() {
         if e.file_name().to_string_lossy().starts_with(&prefix) {
+            std::fs::remove_dir_all(e.path())?;
+        }
+    }
+    Ok(())
+}
+
+/// Removes the staging folders (`.run_id=<id>.<pid>.partial`, and their `.old` of a fallback
+/// swap) of processes of this host that are gone: what a run killed after its swap (or a
+/// killed attempt no later attempt of its run cleared) left behind. Another live process's
+/// staging is left alone.
+pub fn clear_dead_staging(out: &Path, experiment: &str) -> std::io::Result<()> {
+    let Ok(entries) = std::fs::read_dir(experiment_dir(out, experiment)) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix(".run_id=") else {
+            continue;
+        };
+        // <id>.<pid>.partial[.old]
+        let pid = rest.split('.').nth(1).and_then(|p| p.parse::<u32>().ok());
+        if let Some(pid) = pid
+            && pid != std::process::id()
+            && provenance::process_start(pid).is_none()
+        {
             std::fs::remove_dir_all(e.path())?;
         }
     }
@@ -140,6 +188,7 @@ pub fn publish_dir(staged: &Path, dir: &Path) -> std::io::Result<Swap> {
     sync_dir(staged)?;
     let swap = match exchange(staged, dir) {
         Ok(()) => {
+            kill_point("swapped");
             // `staged` now holds the old folder
             let _ = std::fs::remove_dir_all(staged);
             Swap::Exchanged
@@ -150,6 +199,7 @@ pub fn publish_dir(staged: &Path, dir: &Path) -> std::io::Result<Swap> {
                 || (e.kind() == std::io::ErrorKind::NotFound && staged.exists()) =>
         {
             rename_over(staged, dir)?;
+            kill_point("swapped");
             Swap::Renamed
         }
         Err(e) => return Err(e),

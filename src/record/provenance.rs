@@ -49,6 +49,15 @@ pub fn thread_id() -> Option<u32> {
     link.file_name()?.to_str()?.parse().ok()
 }
 
+/// When process `pid` started, in clock ticks since boot (Linux; `None` when it does not exist
+/// or elsewhere). A pid is reused by later processes; its start time tells them apart.
+pub fn process_start(pid: u32) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // fields after the parenthesised command name; starttime is field 22
+    let rest = stat.rsplit_once(')')?.1;
+    rest.split_whitespace().nth(19)?.parse().ok()
+}
+
 /// CPU seconds (user + system) a thread of this process has used so far (Linux; 0 elsewhere).
 pub fn thread_cpu_seconds(tid: u32) -> f64 {
     let Ok(stat) = std::fs::read_to_string(format!("/proc/self/task/{tid}/stat")) else {
@@ -67,6 +76,23 @@ pub fn thread_cpu_seconds(tid: u32) -> f64 {
 mod tests {
     use super::*;
     use std::time::Duration;
+
+    #[test]
+    fn a_process_start_time_tells_a_live_pid_from_a_reused_one() {
+        let me = std::process::id();
+        let start = process_start(me).expect("this process has a start time");
+        assert_eq!(process_start(me), Some(start));
+        // a child started later has a later (or equal, within a tick) start time
+        let mut child = std::process::Command::new("sleep")
+            .arg("5")
+            .spawn()
+            .unwrap();
+        let later = process_start(child.id()).unwrap();
+        assert!(later >= start);
+        child.kill().unwrap();
+        child.wait().unwrap();
+        assert_eq!(process_start(child.id()), None, "a reaped process is gone");
+    }
 
     #[test]
     fn rfc3339_of_known_instants() {

@@ -253,6 +253,10 @@ pub struct StateSummary {
 #[serde(deny_unknown_fields)]
 pub struct Running {
     pub pid: u32,
+    /// The process's start time (`provenance::process_start`), so a later process that reused
+    /// the pid is not taken for it.
+    #[serde(deserialize_with = "required")]
+    pub pid_start: Option<u64>,
     pub host: String,
     pub started_at: String,
 }

@@ -51,6 +51,7 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     if let Err(e) = prepare(ctx, spec, &dir, &staged, &started_at) {
         return failed(format!("cannot prepare {}: {e}", dir.display()));
     }
+    record::kill_point("prepared");
     let tids = Arc::new(Mutex::new(Vec::new()));
     let tids_in = tids.clone();
     let pool = match rayon::ThreadPoolBuilder::new()
@@ -147,6 +148,7 @@ fn prepare(
     std::fs::create_dir_all(dir)?;
     let running = Running {
         pid: std::process::id(),
+        pid_start: provenance::process_start(std::process::id()),
         host: provenance::host(),
         started_at: started_at.to_string(),
     };

@@ -126,6 +126,7 @@ pub fn select<'a>(exp: &'a Experiment, opts: &RunOptions) -> (Vec<&'a RunSpec>, 
 
 pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Report> {
     write_plan(exp, &opts.out)?;
+    record::clear_dead_staging(&opts.out, &exp.name)?;
     let (todo, skipped) = select(exp, opts);
     let report = Mutex::new(Report {
         skipped,
