@@ -10,6 +10,7 @@ mod forces;
 mod harness;
 mod inflation;
 mod manifest;
+mod manifest_errors;
 mod monitors;
 mod slurm;
 mod wall;

@@ -1,4 +1,5 @@
-//! Manifests: grid sizes, canonical ids, and every bad manifest fails with its message and line.
+//! Manifests: grid sizes, canonical ids, and the manifests of experiments/ expand (every bad
+//! manifest and its diagnostics: manifest_errors.rs).
 
 use cellsph::manifest::{self, Experiment};
 use std::path::Path;
@@ -119,69 +120,6 @@ fn ids_ignore_how_a_parameter_is_written_and_change_with_its_value() {
         "a changed recording is a new run"
     );
     assert_eq!(c.runs[0].id.len(), 16);
-}
-
-#[test]
-fn each_bad_manifest_fails_with_its_message_and_line() {
-    // (file, [(line, key, message fragment)])
-    type Expected<'a> = &'a [(usize, &'a str, &'a str)];
-    let cases: &[(&str, Expected)] = &[
-        ("bad_unknown_key.toml", &[(4, "base.sceen", "unknown key")]),
-        (
-            "bad_wrong_type.toml",
-            &[(3, "base.params.n-wall", "not a non-negative integer")],
-        ),
-        (
-            "bad_out_of_range.toml",
-            &[(6, "grid", "`dt` must be finite and > 0")],
-        ),
-        (
-            "bad_empty_axis.toml",
-            &[(3, "grid.product.permeability", "at least one value")],
-        ),
-        (
-            "bad_unknown_scene.toml",
-            &[(3, "base.scene", "unknown scene `triple`")],
-        ),
-        ("bad_duplicate_run.toml", &[(3, "grid", "duplicate run")]),
-        (
-            "bad_case.toml",
-            &[
-                (5, "grid.cases.a.permeability", "already an axis"),
-                (7, "grid.cases.b.scene", "expected one of"),
-                (8, "grid.cases.b.no-such", "unknown parameter"),
-            ],
-        ),
-        (
-            "bad_many.toml",
-            &[
-                (3, "colour", "unknown key"),
-                (5, "base.params.no-such-parameter", "unknown parameter"),
-                (6, "base.params.kernel", "not one of"),
-                (8, "grid.product.permeability", "not a number"),
-            ],
-        ),
-    ];
-    for (file, expected) in cases {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/manifests")
-            .join(file);
-        let diags = manifest::load(&path).expect_err(file);
-        assert_eq!(diags.len(), expected.len(), "{file}: {diags:#?}");
-        for (line, key, msg) in *expected {
-            assert!(
-                diags
-                    .iter()
-                    .any(|d| d.line == *line && d.key == *key && d.message.contains(msg)),
-                "{file}: no `{key}` problem on line {line} containing {msg:?}: {diags:#?}"
-            );
-        }
-        let shown = diags[0].to_string();
-        assert!(
-            shown.starts_with(&format!("{}:", path.display())),
-            "{shown}"
-        );
-    }
 }
 
 #[test]
