@@ -2,9 +2,11 @@
 
 mod aggregates;
 mod analysis;
+mod binary;
 mod cli;
 mod common;
 mod dam_break;
+mod exit_status;
 mod experiments;
 mod forces;
 mod harness;
