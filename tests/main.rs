@@ -14,5 +14,6 @@ mod inflation;
 mod manifest;
 mod manifest_errors;
 mod monitors;
+mod run_flags;
 mod slurm;
 mod wall;
