@@ -570,12 +570,19 @@ fn manifests_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/manifests")
 }
 
-/// The diagnostics of one bad manifest (it must not load).
-fn diags_of(file: &str) -> Vec<Diag> {
-    let path = manifests_dir().join(file);
-    match manifest::load(&path) {
-        Ok(exp) => panic!("{file} loads ({} runs): it should not", exp.runs.len()),
-        Err(d) => d,
+/// The diagnostics of one bad manifest, or what is wrong when it loads.
+fn diags_of(file: &str) -> Result<Vec<Diag>, String> {
+    match manifest::load(&manifests_dir().join(file)) {
+        Ok(exp) => Err(format!(
+            "{file}: loads ({} runs: {}); it should not",
+            exp.runs.len(),
+            exp.runs
+                .iter()
+                .map(|r| format!("{} {}", r.scene.name(), r.label))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+        Err(d) => Ok(d),
     }
 }
 
@@ -604,7 +611,13 @@ fn check(what: &str, diags: &[Diag], expected: &[Expected]) -> Vec<String> {
 fn each_bad_manifest_reports_every_problem_at_its_key_line_and_column() {
     let mut problems = Vec::new();
     for (file, expected) in BAD {
-        let diags = diags_of(file);
+        let diags = match diags_of(file) {
+            Ok(d) => d,
+            Err(e) => {
+                problems.push(e);
+                continue;
+            }
+        };
         problems.extend(check(file, &diags, expected));
         let path = manifests_dir().join(file);
         for d in &diags {
@@ -632,10 +645,11 @@ fn each_bad_manifest_reports_every_problem_at_its_key_line_and_column() {
         .filter(|n| n.ends_with(".toml"))
         .collect();
     on_disk.sort();
-    assert_eq!(
-        on_disk, listed,
-        "every file of tests/manifests/ is in BAD, once"
-    );
+    if on_disk != listed {
+        problems.push(format!(
+            "every file of tests/manifests/ is in BAD, once: on disk {on_disk:?}, in BAD {listed:?}"
+        ));
+    }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
 
@@ -1181,7 +1195,10 @@ fn key_fits(pattern: &str, key: &str) -> bool {
 
 /// Every diagnostic the bad manifests and the built ones give.
 fn every_diagnostic() -> Vec<Diag> {
-    let mut all: Vec<Diag> = BAD.iter().flat_map(|(f, _)| diags_of(f)).collect();
+    let mut all: Vec<Diag> = BAD
+        .iter()
+        .flat_map(|(f, _)| diags_of(f).unwrap_or_default())
+        .collect();
     all.extend(twice_named_case());
     all.extend(unreadable());
     all
