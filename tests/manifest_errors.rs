@@ -352,6 +352,15 @@ const BAD: &[(&str, &[Expected])] = &[
         ],
     ),
     (
+        "bad_case_scene_axis.toml",
+        &[(
+            6,
+            1,
+            "grid.cases.quad.scene",
+            "the scene is an axis of this grid: a case may not set it too",
+        )],
+    ),
+    (
         "bad_exclude.toml",
         &[
             (
@@ -976,6 +985,12 @@ const SITES: &[(&str, &str, &str, Reach)] = &[
         "case_entry",
         "already an axis of this grid: a case may not set it too",
         By(&[("grid.cases.*.permeability", "already an axis of this grid")]),
+    ),
+    (
+        "resolve.rs",
+        "case_entry",
+        "the scene is an axis of this grid",
+        By(&[("grid.cases.*.scene", "the scene is an axis of this grid")]),
     ),
     (
         "resolve.rs",

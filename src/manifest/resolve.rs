@@ -515,6 +515,14 @@ fn case_entry(
     v: &At<RawValue>,
 ) -> Option<(String, String)> {
     let dotted = format!("{here}.{}", k.v);
+    if k.v == "scene" && axes.iter().any(|a| a == "scene") {
+        c.err(
+            k,
+            &dotted,
+            "the scene is an axis of this grid: a case may not set it too",
+        );
+        return None;
+    }
     if k.v == "scene" || k.v == "protocol" {
         let (known, expected) = if k.v == "scene" {
             (Scene::NAMES, Scene::expected())
