@@ -2,14 +2,18 @@
 
 mod aggregates;
 mod analysis;
+mod binary;
 mod cli;
 mod common;
 mod dam_break;
+mod exit_status;
 mod experiments;
 mod forces;
 mod harness;
 mod inflation;
 mod manifest;
+mod manifest_errors;
 mod monitors;
+mod run_flags;
 mod slurm;
 mod wall;
