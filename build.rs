@@ -16,6 +16,11 @@ fn main() {
         .unwrap_or(false);
     println!("cargo:rustc-env=CELLSPH_GIT_REV={rev}");
     println!("cargo:rustc-env=CELLSPH_GIT_DIRTY={dirty}");
-    println!("cargo:rerun-if-changed=.git/HEAD");
-    println!("cargo:rerun-if-changed=.git/index");
+    // the files that change with the revision or the index; asked of git, since in a worktree
+    // `.git` is a file (a path that does not exist would rerun this script on every build)
+    for file in ["HEAD", "index"] {
+        let path =
+            git(&["rev-parse", "--git-path", file]).unwrap_or_else(|| format!(".git/{file}"));
+        println!("cargo:rerun-if-changed={path}");
+    }
 }
