@@ -11,5 +11,6 @@ mod harness;
 mod inflation;
 mod manifest;
 mod monitors;
+mod report_plots;
 mod slurm;
 mod wall;
