@@ -156,11 +156,24 @@ pub fn mce(out: &Outputs) -> Result<ResultTable> {
     })
 }
 
-/// MCE against one swept parameter: mean, min and max MCE and mean wall time per value, for
+/// One row of the MCE against a swept parameter, as numbers: the modes' values, the parameter's
+/// value, and the MCE and wall time over the runs of that combination that ended done.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MceGroup {
+    pub modes: Vec<String>,
+    pub value: Option<f64>,
+    pub mce_mean: Option<f64>,
+    pub mce_min: Option<f64>,
+    pub mce_max: Option<f64>,
+    pub wall_mean: Option<f64>,
+    pub runs: Option<f64>,
+}
+
+/// The MCE against one swept parameter: mean, min and max MCE and mean wall time per value, for
 /// each combination of the `modes` (varying parameters that name a variant, such as
-/// `kernel-gradient`: averaging over them would mix studies). The rows start with the modes'
-/// values, then the parameter's; the value of smallest |MCE| is marked within each combination.
-pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<ResultTable> {
+/// `kernel-gradient`: averaging over them would mix studies), over the runs that ended done;
+/// sorted by the modes' values, then the parameter's.
+pub fn mce_groups(out: &Outputs, param: &str, modes: &[String]) -> Result<Vec<MceGroup>> {
     let (df, _) = runs_with_params(out)?;
     let mut keys: Vec<Expr> = modes.iter().map(|m| col(m.as_str())).collect();
     keys.push(col(param));
@@ -179,16 +192,9 @@ pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<
         ])
         .sort(order, SortMultipleOptions::default());
     let g = collect(grouped)?;
-    let key = param.trim_start_matches("p_").replace('_', "-");
     let vals = f64s(&g, param)?;
     let mode_vals: Vec<Vec<Option<String>>> =
         modes.iter().map(|m| strs(&g, m)).collect::<Result<_>>()?;
-    let mode_of = |i: usize| -> Vec<String> {
-        mode_vals
-            .iter()
-            .map(|c| c[i].clone().unwrap_or_default())
-            .collect()
-    };
     let (mean, min, max, wall, n) = (
         f64s(&g, "mce_mean")?,
         f64s(&g, "mce_min")?,
@@ -196,28 +202,57 @@ pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<
         f64s(&g, "wall_mean")?,
         f64s(&g, "runs")?,
     );
+    Ok((0..g.height())
+        .map(|i| MceGroup {
+            modes: mode_vals
+                .iter()
+                .map(|c| c[i].clone().unwrap_or_default())
+                .collect(),
+            value: vals[i],
+            mce_mean: mean[i],
+            mce_min: min[i],
+            mce_max: max[i],
+            wall_mean: wall[i],
+            runs: n[i],
+        })
+        .collect())
+}
+
+/// MCE against one swept parameter ([`mce_groups`] as a table). The rows start with the modes'
+/// values, then the parameter's; the value of smallest |MCE| is marked within each combination.
+pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<ResultTable> {
+    Ok(mce_table(param, modes, &mce_groups(out, param, modes)?))
+}
+
+/// The table of [`mce_by_parameter`] from its groups.
+pub fn mce_table(param: &str, modes: &[String], groups: &[MceGroup]) -> ResultTable {
+    let key = param.trim_start_matches("p_").replace('_', "-");
     let best = |i: usize| {
-        (0..g.height())
-            .filter(|&k| mode_of(k) == mode_of(i))
-            .filter_map(|k| mean[k].map(|m| (k, m.abs())))
+        groups
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| g.modes == groups[i].modes)
+            .filter_map(|(k, g)| g.mce_mean.map(|m| (k, m.abs())))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(k, _)| k)
             == Some(i)
     };
-    let rows = (0..g.height())
-        .map(|i| {
-            let mut r = mode_of(i);
+    let rows = groups
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let mut r = g.modes.clone();
             r.extend([
-                num(vals[i]),
+                num(g.value),
                 format!(
                     "{}{}",
-                    num(mean[i]),
+                    num(g.mce_mean),
                     if best(i) { " (smallest abs MCE)" } else { "" }
                 ),
-                num(min[i]),
-                num(max[i]),
-                num(wall[i]),
-                n[i].map(|x| format!("{x:.0}")).unwrap_or_default(),
+                num(g.mce_min),
+                num(g.mce_max),
+                num(g.wall_mean),
+                g.runs.map(|x| format!("{x:.0}")).unwrap_or_default(),
             ]);
             r
         })
@@ -234,7 +269,7 @@ pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<
         "wall mean (s)".into(),
         "runs".into(),
     ]);
-    Ok(ResultTable {
+    ResultTable {
         title: format!("MCE against {key}"),
         description: if modes.is_empty() {
             format!(
@@ -252,7 +287,7 @@ pub fn mce_by_parameter(out: &Outputs, param: &str, modes: &[String]) -> Result<
         },
         header,
         rows,
-    })
+    }
 }
 
 /// One model value against one reference point.
@@ -419,6 +454,109 @@ pub fn variant_of(label: &str) -> String {
     }
 }
 
+/// One variant's value of a metric at one dryness state, over the runs (its seeds) that reached
+/// the state: their mean, smallest and largest value and how many there are.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pooled {
+    pub x_over_x0: f64,
+    pub mean: f64,
+    pub min: f64,
+    pub max: f64,
+    pub n: usize,
+}
+
+/// One variant (runs that differ only in a seed, [`variant_of`]) and its pooled values of one
+/// metric, wettest state first; `runs` counts the runs that gave any of them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VariantPool {
+    pub variant: String,
+    pub runs: usize,
+    pub points: Vec<Pooled>,
+}
+
+/// The dryness states of `states`, wettest first (X/X0 within 1e-6 is one state).
+fn dryness_states(states: &[StateRow]) -> Vec<f64> {
+    let mut xs: Vec<f64> = states.iter().map(|s| s.x_over_x0).collect();
+    xs.sort_by(|a, b| b.total_cmp(a));
+    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    xs
+}
+
+fn pool(x_over_x0: f64, vals: &[f64]) -> Option<Pooled> {
+    let n = vals.len();
+    (n > 0).then(|| Pooled {
+        x_over_x0,
+        // one value is its own mean (not a sum divided by one), as the tables print it
+        mean: if n == 1 {
+            vals[0]
+        } else {
+            vals.iter().sum::<f64>() / n as f64
+        },
+        min: vals.iter().copied().fold(f64::INFINITY, f64::min),
+        max: vals.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        n,
+    })
+}
+
+/// Per variant, in plan order (`labels`: run id and label of every planned run), one metric
+/// pooled over its seeds at every dryness state its runs reached. With `dried_only` a variant
+/// none of whose runs went below X/X0 = 1 (an inflation case beside drying ones) is left out.
+pub fn pool_by_variant(
+    states: &[StateRow],
+    labels: &[(String, String)],
+    metric: &str,
+    dried_only: bool,
+) -> Vec<VariantPool> {
+    let of_run: std::collections::HashMap<&str, String> = labels
+        .iter()
+        .map(|(id, l)| (id.as_str(), variant_of(l)))
+        .collect();
+    let variant = |run: &str| of_run.get(run);
+    let mut variants: Vec<&String> = Vec::new();
+    for (id, _) in labels {
+        if let Some(v) = variant(id)
+            && states
+                .iter()
+                .any(|s| s.run_id == *id && (!dried_only || s.x_over_x0 < 1.0 - 1e-9))
+            && !variants.contains(&v)
+        {
+            variants.push(v);
+        }
+    }
+    let xs = dryness_states(states);
+    variants
+        .into_iter()
+        .map(|v| {
+            let mine: Vec<(&StateRow, f64)> = states
+                .iter()
+                .filter(|s| variant(&s.run_id) == Some(v))
+                .filter_map(|s| {
+                    let (_, value) = s.metrics.iter().find(|(m, _)| *m == metric)?;
+                    Some((s, *value))
+                })
+                .collect();
+            let mut runs: Vec<&str> = mine.iter().map(|(s, _)| s.run_id.as_str()).collect();
+            runs.sort();
+            runs.dedup();
+            VariantPool {
+                variant: v.clone(),
+                runs: runs.len(),
+                points: xs
+                    .iter()
+                    .filter_map(|&x| {
+                        let vals: Vec<f64> = mine
+                            .iter()
+                            .filter(|(s, _)| (s.x_over_x0 - x).abs() < 1e-6)
+                            .map(|(_, value)| *value)
+                            .collect();
+                        pool(x, &vals)
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
 /// Per shape ratio (A/A0, D/D0, R/R0), one table: a row per dryness state, a column per variant
 /// (its seeds pooled: mean, and the range and run count when more than one run has the state),
 /// and the experimental values beside them: at their stated X/X0, or, when the source does not
@@ -431,41 +569,18 @@ pub fn shape_by_dryness(
     refs: &[RefPoint],
     material: &str,
 ) -> Vec<ResultTable> {
-    let of_run: std::collections::HashMap<&str, String> = labels
-        .iter()
-        .map(|(id, l)| (id.as_str(), variant_of(l)))
-        .collect();
-    let variant = |run: &str| of_run.get(run);
-    let mut variants: Vec<&String> = Vec::new();
-    for (id, _) in labels {
-        // a variant that never dried (an inflation case beside drying ones) has nothing to show
-        if let Some(v) = variant(id)
-            && states
-                .iter()
-                .any(|s| s.run_id == *id && s.x_over_x0 < 1.0 - 1e-9)
-            && !variants.contains(&v)
-        {
-            variants.push(v);
-        }
-    }
-    let mut xs: Vec<f64> = states.iter().map(|s| s.x_over_x0).collect();
-    xs.sort_by(|a, b| b.total_cmp(a));
-    xs.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    let xs = dryness_states(states);
     let driest = xs.last().copied().unwrap_or(1.0);
     let mut tables = Vec::new();
     for metric in ["A/A0", "D/D0", "R/R0"] {
+        // a variant that never dried (an inflation case beside drying ones) has nothing to show
+        let pools = pool_by_variant(states, labels, metric, true);
         let mut rows = Vec::new();
         for &x in &xs {
             let mut row = vec![num(Some(x))];
-            for v in &variants {
-                let vals: Vec<f64> = states
-                    .iter()
-                    .filter(|s| (s.x_over_x0 - x).abs() < 1e-6)
-                    .filter(|s| variant(&s.run_id) == Some(*v))
-                    .filter_map(|s| s.metrics.iter().find(|(m, _)| *m == metric))
-                    .map(|(_, value)| *value)
-                    .collect();
-                row.push(pooled(&vals));
+            for v in &pools {
+                let p = v.points.iter().find(|p| (p.x_over_x0 - x).abs() < 1e-6);
+                row.push(p.map(pooled).unwrap_or_default());
             }
             let experiment: Vec<String> = refs
                 .iter()
@@ -484,7 +599,7 @@ pub fn shape_by_dryness(
             rows.push(row);
         }
         let mut header = vec!["X/X0".to_string()];
-        header.extend(variants.iter().map(|v| v.to_string()));
+        header.extend(pools.iter().map(|v| v.variant.clone()));
         header.push("experiment".into());
         tables.push(ResultTable {
             title: format!("{metric} against X/X0"),
@@ -496,22 +611,18 @@ pub fn shape_by_dryness(
     tables
 }
 
-/// "mean" of one value, "mean (min-max, n)" of several, "" of none.
-fn pooled(vals: &[f64]) -> String {
-    match vals.len() {
-        0 => String::new(),
-        1 => num(Some(vals[0])),
-        n => {
-            let mean = vals.iter().sum::<f64>() / n as f64;
-            let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            format!(
-                "{} ({}-{}, {n})",
-                num(Some(mean)),
-                num(Some(lo)),
-                num(Some(hi))
-            )
-        }
+/// "mean" of one value, "mean (min-max, n)" of several.
+fn pooled(p: &Pooled) -> String {
+    if p.n == 1 {
+        num(Some(p.mean))
+    } else {
+        format!(
+            "{} ({}-{}, {})",
+            num(Some(p.mean)),
+            num(Some(p.min)),
+            num(Some(p.max)),
+            p.n
+        )
     }
 }
 

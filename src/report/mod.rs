@@ -70,32 +70,25 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
         .filter(|v| !axes.contains(v))
         .cloned()
         .collect();
-    let m = modes.len();
     for a in &axes {
-        let t = tables::mce_by_parameter(&out, a, &modes)?;
-        md.push_str(&section(&t));
+        let groups = tables::mce_groups(&out, a, &modes)?;
+        md.push_str(&section(&tables::mce_table(a, &modes, &groups)));
         let key = a.trim_start_matches("p_").replace('_', "-");
-        let lines = |value_col: usize, what: &str| -> Vec<Line> {
-            let mut names: Vec<String> = t.rows.iter().map(|r| r[..m].join(", ")).collect();
+        let lines = |value: fn(&tables::MceGroup) -> Option<f64>, what: &str| -> Vec<Line> {
+            let mut names: Vec<&[String]> = groups.iter().map(|g| g.modes.as_slice()).collect();
             names.dedup();
             names
                 .into_iter()
-                .map(|name| Line {
-                    name: if name.is_empty() {
+                .map(|modes| Line {
+                    name: if modes.is_empty() {
                         what.to_string()
                     } else {
-                        format!("{what}, {name}")
+                        format!("{what}, {}", modes.join(", "))
                     },
-                    points: t
-                        .rows
+                    points: groups
                         .iter()
-                        .filter(|r| r[..m].join(", ") == name)
-                        .filter_map(|r| {
-                            Some((
-                                r[m].parse().ok()?,
-                                r[m + value_col].split(' ').next()?.parse().ok()?,
-                            ))
-                        })
+                        .filter(|g| g.modes == modes)
+                        .filter_map(|g| Some((g.value?, value(g)?)))
                         .collect(),
                     line: true,
                 })
@@ -106,7 +99,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
             x_label: key.clone(),
             y_label: "MCE (%)".into(),
             log_x: a == "p_permeability",
-            series: lines(1, "mean MCE"),
+            series: lines(|g| g.mce_mean, "mean MCE"),
         };
         let path = dir.join(format!("mce_vs_{}.svg", a.trim_start_matches("p_")));
         write_file(&path, &chart.render())?;
@@ -119,7 +112,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
                 x_label: key.clone(),
                 y_label: "wall time (s)".into(),
                 log_x: false,
-                series: lines(4, "mean wall time"),
+                series: lines(|g| g.wall_mean, "mean wall time"),
             };
             let path = dir.join("wall_time_vs_n_wall.svg");
             write_file(&path, &chart.render())?;
