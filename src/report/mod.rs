@@ -79,18 +79,19 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
             names.dedup();
             names
                 .into_iter()
-                .map(|modes| Line {
-                    name: if modes.is_empty() {
-                        what.to_string()
-                    } else {
-                        format!("{what}, {}", modes.join(", "))
-                    },
-                    points: groups
-                        .iter()
-                        .filter(|g| g.modes == modes)
-                        .filter_map(|g| Some((g.value?, value(g)?)))
-                        .collect(),
-                    line: true,
+                .map(|modes| {
+                    Line::line(
+                        if modes.is_empty() {
+                            what.to_string()
+                        } else {
+                            format!("{what}, {}", modes.join(", "))
+                        },
+                        groups
+                            .iter()
+                            .filter(|g| g.modes == modes)
+                            .filter_map(|g| Some((g.value?, value(g)?)))
+                            .collect(),
+                    )
                 })
                 .collect()
         };
@@ -209,22 +210,23 @@ fn shape_chart(
     runs.dedup();
     let mut series: Vec<Line> = runs
         .iter()
-        .map(|run| Line {
-            name: labels
-                .iter()
-                .find(|(id, _)| id == run)
-                .map_or_else(|| run[..8.min(run.len())].to_string(), |(_, l)| l.clone()),
-            points: states
-                .iter()
-                .filter(|s| s.run_id == *run)
-                .filter_map(|s| {
-                    s.metrics
-                        .iter()
-                        .find(|(m, _)| *m == metric)
-                        .map(|(_, v)| (s.x_over_x0, *v))
-                })
-                .collect(),
-            line: true,
+        .map(|run| {
+            Line::line(
+                labels
+                    .iter()
+                    .find(|(id, _)| id == run)
+                    .map_or_else(|| run[..8.min(run.len())].to_string(), |(_, l)| l.clone()),
+                states
+                    .iter()
+                    .filter(|s| s.run_id == *run)
+                    .filter_map(|s| {
+                        s.metrics
+                            .iter()
+                            .find(|(m, _)| *m == metric)
+                            .map(|(_, v)| (s.x_over_x0, *v))
+                    })
+                    .collect(),
+            )
         })
         .collect();
     let mut sources: Vec<&str> = refs
@@ -235,15 +237,13 @@ fn shape_chart(
     sources.sort();
     sources.dedup();
     for src in sources {
-        series.push(Line {
-            name: src.to_string(),
-            points: refs
-                .iter()
+        series.push(Line::points(
+            src,
+            refs.iter()
                 .filter(|p| p.source == src && p.metric == metric && p.material == material)
                 .filter_map(|p| Some((p.x_over_x0?, p.value)))
                 .collect(),
-            line: false,
-        });
+        ));
     }
     Chart {
         title: format!("{metric} against X/X0"),
@@ -285,11 +285,7 @@ fn fluid_mass_chart(out: &Outputs) -> crate::analysis::Result<Chart> {
             .zip(&m)
             .filter_map(|(t, m)| Some((t.as_ref()? * 1e6, m.as_ref()? * 1e9)))
             .collect();
-        series.push(Line {
-            name: label.clone().unwrap_or_default(),
-            points: pts,
-            line: true,
-        });
+        series.push(Line::line(label.clone().unwrap_or_default(), pts));
     }
     Ok(Chart {
         title: "Fluid mass against time".into(),
@@ -323,13 +319,13 @@ pub fn write_all(exps: &[Experiment], inp: &ReportInputs) -> crate::analysis::Re
         log_x: true,
         series: per
             .iter()
-            .map(|(name, rows)| Line {
-                name: name.clone(),
-                points: rows
-                    .iter()
-                    .filter_map(|r| Some((r.wall_s?, r.abs_mce?)))
-                    .collect(),
-                line: false,
+            .map(|(name, rows)| {
+                Line::points(
+                    name.clone(),
+                    rows.iter()
+                        .filter_map(|r| Some((r.wall_s?, r.abs_mce?)))
+                        .collect(),
+                )
             })
             .collect(),
     };

@@ -1,5 +1,11 @@
 //! A small, dependency-free SVG line/point chart. Written by hand rather than with plotters so
 //! that text needs no font files and the same data always give the same bytes.
+//!
+//! The legend stands below the plot, in as many columns as fit, and the canvas widens to its
+//! longest entry: text widths are estimated per character ([`text_width`]) so that no entry is
+//! cut off. Lines take a colour of [`PALETTE`] and, after every eight, the next dash pattern of
+//! [`DASHES`]; point series take a colour and a marker of [`MARKERS`]; a line may carry a
+//! translucent band (the range its mean pools).
 
 use std::fmt::Write;
 
@@ -8,6 +14,29 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Draw a line through the points (else points only).
     pub line: bool,
+    /// A translucent band behind the line, (x, low, high) at each x: the range the line's mean
+    /// pools (over seeds). Empty: no band.
+    pub band: Vec<(f64, f64, f64)>,
+}
+
+impl Series {
+    /// A line through the points.
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            name: name.into(),
+            points,
+            line: true,
+            band: Vec::new(),
+        }
+    }
+
+    /// Points only (measured values: experimental references, runs that are no sweep).
+    pub fn points(name: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            line: false,
+            ..Series::line(name, points)
+        }
+    }
 }
 
 pub struct Chart {
@@ -18,16 +47,167 @@ pub struct Chart {
     pub series: Vec<Series>,
 }
 
-const W: f64 = 640.0;
-const H: f64 = 400.0;
-/// Margins: left, right (room for the legend), top, bottom.
+/// Eight colours that stay apart on white and for the common colour-vision deficiencies (the
+/// Okabe-Ito set without its yellow, which is too pale on white, and a brown).
+pub const PALETTE: [&str; 8] = [
+    "#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#8c510a",
+];
+/// Solid, dashed, dotted, dash-dotted (`stroke-dasharray`; "" is solid): the i-th line has colour
+/// i mod 8 and dash i / 8, so 32 lines are told apart.
+pub const DASHES: [&str; 4] = ["", "8 4", "2 3", "10 3 2 3"];
+/// The markers of point series, in turn (with the colour, 24 point series are told apart).
+pub const MARKERS: [Marker; 6] = [
+    Marker::Circle,
+    Marker::Square,
+    Marker::TriangleUp,
+    Marker::Diamond,
+    Marker::TriangleDown,
+    Marker::Cross,
+];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Marker {
+    /// A small filled dot: the vertices of a line.
+    Dot,
+    Circle,
+    Square,
+    TriangleUp,
+    Diamond,
+    TriangleDown,
+    Cross,
+}
+
+/// How one series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Style {
+    pub colour: &'static str,
+    /// `stroke-dasharray` of a line ("" solid, and for point series).
+    pub dash: &'static str,
+    pub marker: Marker,
+}
+
+/// The style of each series of a chart: the i-th line (counting lines only) colour i mod 8 and
+/// dash pattern i / 8 with dots at its vertices; the j-th point series the colour after the
+/// lines' and marker j mod 6.
+pub fn styles(series: &[Series]) -> Vec<Style> {
+    let lines = series.iter().filter(|s| s.line).count();
+    let (mut i, mut j) = (0, 0);
+    series
+        .iter()
+        .map(|s| {
+            if s.line {
+                i += 1;
+                Style {
+                    colour: PALETTE[(i - 1) % PALETTE.len()],
+                    dash: DASHES[((i - 1) / PALETTE.len()) % DASHES.len()],
+                    marker: Marker::Dot,
+                }
+            } else {
+                j += 1;
+                Style {
+                    colour: PALETTE[(lines + j - 1) % PALETTE.len()],
+                    dash: "",
+                    marker: MARKERS[(j - 1) % MARKERS.len()],
+                }
+            }
+        })
+        .collect()
+}
+
+/// The font size of the labels and the legend (px); the title's is [`TITLE_SIZE`].
+pub const FONT_SIZE: f64 = 12.0;
+const TITLE_SIZE: f64 = 14.0;
+
+/// Width of a character in em, an upper bound of its advance in DejaVu Sans, the widest of the
+/// usual sans-serif faces and the one a Linux viewer falls back to (Arial and Helvetica are
+/// narrower): by classes, from the font's advance widths rounded up; anything outside ASCII 1 em.
+fn char_em(c: char) -> f64 {
+    match c {
+        '\'' | 'i' | 'j' | 'l' | 'I' | 'J' | ' ' | ',' | '.' | '/' | ':' | ';' | '\\' | '|' => 0.34,
+        'f' | '-' | '(' | ')' | '[' | ']' | 't' | '!' | 'r' => 0.42,
+        'w' | '#' | '+' | '<' | '=' | '>' | '^' | '~' | 'M' | '%' | 'm' | 'W' | '@' => 1.0,
+        'A'..='Z' | '&' => 0.8,
+        c if c.is_ascii() => 0.64,
+        _ => 1.0,
+    }
+}
+
+/// The estimated width (px) of `text` at font size `size` (px): at least what it takes in the
+/// fonts a `sans-serif` SVG renders with ([`char_em`]).
+pub fn text_width(text: &str, size: f64) -> f64 {
+    text.chars().map(char_em).sum::<f64>() * size
+}
+
+/// Margins of the plot area: left (tick labels, y label), right, top (title), below the plot
+/// (tick labels, x label); its size; the smallest canvas width.
 const L: f64 = 70.0;
-const R: f64 = 170.0;
+const R: f64 = 20.0;
 const T: f64 = 40.0;
 const B: f64 = 50.0;
-const COLOURS: [&str; 8] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf",
-];
+const PLOT_H: f64 = 310.0;
+const MIN_W: f64 = 640.0;
+/// Legend: the sample (line or marker) before each label, the gap between label and sample and
+/// after a column, the height of a row, the space above the legend and below it.
+const SAMPLE: f64 = 28.0;
+const GAP: f64 = 8.0;
+const COLUMN_GAP: f64 = 20.0;
+const ROW: f64 = 18.0;
+const LEGEND_TOP: f64 = 6.0;
+const LEGEND_BOTTOM: f64 = 8.0;
+
+/// Where things go: the canvas, and the legend's columns and rows.
+struct Layout {
+    w: f64,
+    h: f64,
+    /// Width of one legend entry with the gap after it, and the number of rows.
+    entry_w: f64,
+    rows: usize,
+}
+
+impl Layout {
+    fn of(chart: &Chart) -> Layout {
+        let longest = chart
+            .series
+            .iter()
+            .map(|s| text_width(&s.name, FONT_SIZE))
+            .fold(0.0, f64::max);
+        let entry = SAMPLE + GAP + longest;
+        let w = MIN_W
+            .max(L + entry + R)
+            .max(text_width(&chart.title, TITLE_SIZE) + 2.0 * R)
+            .ceil();
+        let entry_w = entry + COLUMN_GAP;
+        let n = chart.series.len();
+        // as many columns as fit beside each other (the last needs no gap after it)
+        let cols = (((w - L - R + COLUMN_GAP) / entry_w).floor() as usize).clamp(1, n.max(1));
+        let rows = n.div_ceil(cols);
+        let legend = if n == 0 {
+            0.0
+        } else {
+            LEGEND_TOP + ROW * rows as f64 + LEGEND_BOTTOM
+        };
+        Layout {
+            w,
+            h: T + PLOT_H + B + legend,
+            entry_w,
+            rows,
+        }
+    }
+
+    /// Left end of the plot area's right edge.
+    fn right(&self) -> f64 {
+        self.w - R
+    }
+
+    /// The baseline of legend row `row` and the left of column `col`.
+    fn entry(&self, k: usize) -> (f64, f64) {
+        let (col, row) = (k / self.rows, k % self.rows);
+        (
+            L + self.entry_w * col as f64,
+            T + PLOT_H + B + LEGEND_TOP + ROW * (row as f64 + 0.75),
+        )
+    }
+}
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -65,72 +245,194 @@ fn label(v: f64) -> String {
     }
 }
 
-impl Chart {
-    pub fn render(&self) -> String {
-        let fx = |x: f64| if self.log_x { x.log10() } else { x };
-        let pts: Vec<(f64, f64)> = self
+/// The data range (x on the axis's scale, so log10 x on a log axis) and its map to the canvas.
+struct Frame {
+    log_x: bool,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    right: f64,
+}
+
+impl Frame {
+    fn fx(&self, x: f64) -> f64 {
+        if self.log_x { x.log10() } else { x }
+    }
+
+    /// Whether a data point can be drawn (finite, and positive x on a log axis).
+    fn shows(&self, x: f64, y: f64) -> bool {
+        x.is_finite() && y.is_finite() && (!self.log_x || x > 0.0)
+    }
+
+    fn px(&self, x: f64) -> f64 {
+        L + (self.fx(x) - self.x0) / (self.x1 - self.x0) * (self.right - L)
+    }
+
+    fn py(&self, y: f64) -> f64 {
+        T + PLOT_H - (y - self.y0) / (self.y1 - self.y0) * PLOT_H
+    }
+
+    /// The range of every point and band edge, padded; a unit range when there is nothing.
+    fn of(chart: &Chart, right: f64) -> Frame {
+        let mut f = Frame {
+            log_x: chart.log_x,
+            x0: f64::MAX,
+            x1: f64::MIN,
+            y0: f64::MAX,
+            y1: f64::MIN,
+            right,
+        };
+        let band = chart
+            .series
+            .iter()
+            .flat_map(|s| s.band.iter().flat_map(|&(x, lo, hi)| [(x, lo), (x, hi)]));
+        let pts: Vec<(f64, f64)> = chart
             .series
             .iter()
             .flat_map(|s| s.points.iter().copied())
-            .filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0))
-            .map(|(x, y)| (fx(x), y))
+            .chain(band)
+            .filter(|&(x, y)| f.shows(x, y))
+            .map(|(x, y)| (f.fx(x), y))
             .collect();
-        let (mut x0, mut x1, mut y0, mut y1) = pts.iter().fold(
-            (f64::MAX, f64::MIN, f64::MAX, f64::MIN),
-            |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
-        );
+        for &(x, y) in &pts {
+            (f.x0, f.x1, f.y0, f.y1) = (f.x0.min(x), f.x1.max(x), f.y0.min(y), f.y1.max(y));
+        }
         if pts.is_empty() {
-            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+            (f.x0, f.x1, f.y0, f.y1) = (0.0, 1.0, 0.0, 1.0);
         }
-        if x1 - x0 < 1e-300 {
-            x0 -= 0.5;
-            x1 += 0.5;
+        if f.x1 - f.x0 < 1e-300 {
+            f.x0 -= 0.5;
+            f.x1 += 0.5;
         }
-        if y1 - y0 < 1e-300 {
-            let pad = (y0.abs() * 0.1).max(1e-12);
-            y0 -= pad;
-            y1 += pad;
+        if f.y1 - f.y0 < 1e-300 {
+            let pad = (f.y0.abs() * 0.1).max(1e-12);
+            f.y0 -= pad;
+            f.y1 += pad;
         }
-        let (padx, pady) = ((x1 - x0) * 0.05, (y1 - y0) * 0.08);
-        let (x0, x1, y0, y1) = (x0 - padx, x1 + padx, y0 - pady, y1 + pady);
-        let px = |x: f64| L + (x - x0) / (x1 - x0) * (W - L - R);
-        let py = |y: f64| H - B - (y - y0) / (y1 - y0) * (H - T - B);
+        let (padx, pady) = ((f.x1 - f.x0) * 0.05, (f.y1 - f.y0) * 0.08);
+        (f.x0, f.x1, f.y0, f.y1) = (f.x0 - padx, f.x1 + padx, f.y0 - pady, f.y1 + pady);
+        f
+    }
+}
+
+/// One marker centred at (x, y).
+fn marker(s: &mut String, m: Marker, c: &str, x: f64, y: f64) {
+    let _ = match m {
+        Marker::Dot => writeln!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="2.5" fill="{c}"/>"#),
+        Marker::Circle => writeln!(
+            s,
+            r#"<circle cx="{x:.2}" cy="{y:.2}" r="4" fill="none" stroke="{c}" stroke-width="1.5"/>"#
+        ),
+        Marker::Square => writeln!(
+            s,
+            r#"<rect x="{:.2}" y="{:.2}" width="7" height="7" fill="{c}"/>"#,
+            x - 3.5,
+            y - 3.5
+        ),
+        Marker::TriangleUp | Marker::TriangleDown => {
+            let k = if m == Marker::TriangleUp { 1.0 } else { -1.0 };
+            let fill = if m == Marker::TriangleUp { "none" } else { c };
+            writeln!(
+                s,
+                r#"<path d="M{x:.2} {:.2}L{:.2} {:.2}L{:.2} {:.2}Z" fill="{fill}" stroke="{c}" stroke-width="1.5"/>"#,
+                y - 5.0 * k,
+                x + 4.5,
+                y + 3.5 * k,
+                x - 4.5,
+                y + 3.5 * k
+            )
+        }
+        Marker::Diamond => writeln!(
+            s,
+            r#"<path d="M{x:.2} {:.2}L{:.2} {y:.2}L{x:.2} {:.2}L{:.2} {y:.2}Z" fill="{c}"/>"#,
+            y - 5.0,
+            x + 4.5,
+            y + 5.0,
+            x - 4.5
+        ),
+        Marker::Cross => writeln!(
+            s,
+            r#"<path d="M{:.2} {:.2}L{:.2} {:.2}M{:.2} {:.2}L{:.2} {:.2}" fill="none" stroke="{c}" stroke-width="1.8"/>"#,
+            x - 4.0,
+            y - 4.0,
+            x + 4.0,
+            y + 4.0,
+            x - 4.0,
+            y + 4.0,
+            x + 4.0,
+            y - 4.0
+        ),
+    };
+}
+
+/// ` stroke-dasharray="…"` for a dashed line, nothing for a solid one.
+fn dash_attr(dash: &str) -> String {
+    if dash.is_empty() {
+        String::new()
+    } else {
+        format!(r#" stroke-dasharray="{dash}""#)
+    }
+}
+
+/// The most vertices a line shows dots at (past that the dots would hide the line).
+const MAX_DOTS: usize = 30;
+
+impl Chart {
+    pub fn render(&self) -> String {
+        let lay = Layout::of(self);
+        let f = Frame::of(self, lay.right());
+        let styles = styles(&self.series);
         let mut s = String::new();
+        let (w, h) = (lay.w, lay.h);
         let _ = writeln!(
             s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12">"#
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="{FONT_SIZE}">"#
         );
-        let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
+        let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+        self.axes(&mut s, &f);
+        // bands first, so that every line stays on top of every band
+        for (ser, st) in self.series.iter().zip(&styles) {
+            band(&mut s, ser, st, &f);
+        }
+        for (ser, st) in self.series.iter().zip(&styles) {
+            line(&mut s, ser, st, &f);
+        }
+        s.push_str("<g class=\"legend\">\n");
+        for (k, (ser, st)) in self.series.iter().zip(&styles).enumerate() {
+            legend_entry(&mut s, ser, st, lay.entry(k));
+        }
+        s.push_str("</g>\n</svg>\n");
+        s
+    }
+
+    /// The title, the plot area's frame, the ticks and their labels, and the axis labels.
+    fn axes(&self, s: &mut String, f: &Frame) {
+        let mid = (L + f.right) / 2.0;
+        let bottom = T + PLOT_H;
         let _ = writeln!(
             s,
-            r#"<text x="{}" y="22" font-size="14" text-anchor="middle">{}</text>"#,
-            (L + W - R) / 2.0,
+            r#"<text x="{mid}" y="22" font-size="{TITLE_SIZE}" text-anchor="middle">{}</text>"#,
             esc(&self.title)
         );
         let _ = writeln!(
             s,
-            r#"<rect x="{L}" y="{T}" width="{:.2}" height="{:.2}" fill="none" stroke="black"/>"#,
-            W - L - R,
-            H - T - B
+            r#"<rect x="{L}" y="{T}" width="{:.2}" height="{PLOT_H:.2}" fill="none" stroke="black"/>"#,
+            f.right - L
         );
-        for t in ticks(x0, x1) {
-            let x = px(t);
-            let text = if self.log_x {
-                label(10f64.powf(t))
-            } else {
-                label(t)
-            };
+        for t in ticks(f.x0, f.x1) {
+            let x = L + (t - f.x0) / (f.x1 - f.x0) * (f.right - L);
+            let text = label(if self.log_x { 10f64.powf(t) } else { t });
             let _ = writeln!(
                 s,
-                r#"<line x1="{x:.2}" y1="{:.2}" x2="{x:.2}" y2="{:.2}" stroke="black"/><text x="{x:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
-                H - B,
-                H - B + 5.0,
-                H - B + 18.0,
+                r#"<line x1="{x:.2}" y1="{bottom:.2}" x2="{x:.2}" y2="{:.2}" stroke="black"/><text x="{x:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
+                bottom + 5.0,
+                bottom + 18.0,
                 esc(&text)
             );
         }
-        for t in ticks(y0, y1) {
-            let y = py(t);
+        for t in ticks(f.y0, f.y1) {
+            let y = f.py(t);
             let _ = writeln!(
                 s,
                 r#"<line x1="{:.2}" y1="{y:.2}" x2="{L}" y2="{y:.2}" stroke="black"/><text x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#,
@@ -142,53 +444,105 @@ impl Chart {
         }
         let _ = writeln!(
             s,
-            r#"<text x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
-            (L + W - R) / 2.0,
-            H - 12.0,
+            r#"<text x="{mid:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
+            bottom + 38.0,
             esc(&self.x_label)
         );
+        let ymid = T + PLOT_H / 2.0;
         let _ = writeln!(
             s,
-            r#"<text x="16" y="{:.2}" text-anchor="middle" transform="rotate(-90 16 {:.2})">{}</text>"#,
-            (T + H - B) / 2.0,
-            (T + H - B) / 2.0,
+            r#"<text x="16" y="{ymid:.2}" text-anchor="middle" transform="rotate(-90 16 {ymid:.2})">{}</text>"#,
             esc(&self.y_label)
         );
-        for (k, ser) in self.series.iter().enumerate() {
-            let c = COLOURS[k % COLOURS.len()];
-            let p: Vec<(f64, f64)> = ser
-                .points
-                .iter()
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!self.log_x || *x > 0.0))
-                .map(|&(x, y)| (px(fx(x)), py(y)))
-                .collect();
-            if ser.line && p.len() > 1 {
-                let d: Vec<String> = p.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
-                let _ = writeln!(
-                    s,
-                    r#"<polyline fill="none" stroke="{c}" stroke-width="1.5" points="{}"/>"#,
-                    d.join(" ")
-                );
-            }
-            if !ser.line || p.len() <= 30 {
-                for (x, y) in &p {
-                    let _ = writeln!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="3" fill="{c}"/>"#);
-                }
-            }
-            let ly = T + 14.0 + 18.0 * k as f64;
+    }
+}
+
+/// A series' band: its upper edge left to right, then its lower edge back.
+fn band(s: &mut String, ser: &Series, st: &Style, f: &Frame) {
+    let b: Vec<(f64, f64, f64)> = ser
+        .band
+        .iter()
+        .filter(|&&(x, lo, hi)| f.shows(x, lo) && f.shows(x, hi))
+        .map(|&(x, lo, hi)| (f.px(x), f.py(lo), f.py(hi)))
+        .collect();
+    if b.is_empty() {
+        return;
+    }
+    let upper = b.iter().map(|(x, _, hi)| format!("{x:.2},{hi:.2}"));
+    let lower = b.iter().rev().map(|(x, lo, _)| format!("{x:.2},{lo:.2}"));
+    let pts: Vec<String> = upper.chain(lower).collect();
+    let _ = writeln!(
+        s,
+        r#"<polygon class="band" fill="{}" fill-opacity="0.15" stroke="none" points="{}"/>"#,
+        st.colour,
+        pts.join(" ")
+    );
+}
+
+/// A series' line and its markers.
+fn line(s: &mut String, ser: &Series, st: &Style, f: &Frame) {
+    let c = st.colour;
+    let p: Vec<(f64, f64)> = ser
+        .points
+        .iter()
+        .filter(|&&(x, y)| f.shows(x, y))
+        .map(|&(x, y)| (f.px(x), f.py(y)))
+        .collect();
+    if ser.line && p.len() > 1 {
+        let d: Vec<String> = p.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline fill="none" stroke="{c}" stroke-width="1.8"{} points="{}"/>"#,
+            dash_attr(st.dash),
+            d.join(" ")
+        );
+    }
+    if !ser.line || p.len() <= MAX_DOTS {
+        for &(x, y) in &p {
+            marker(s, st.marker, c, x, y);
+        }
+    }
+}
+
+/// One legend entry, its sample (band, line, marker) then its label, at (left, baseline).
+fn legend_entry(s: &mut String, ser: &Series, st: &Style, (x, y): (f64, f64)) {
+    let c = st.colour;
+    let mid = y - 4.0;
+    if !ser.band.is_empty() {
+        let _ = writeln!(
+            s,
+            r#"<rect x="{x:.2}" y="{:.2}" width="{SAMPLE}" height="10" fill="{c}" fill-opacity="0.15"/>"#,
+            mid - 5.0
+        );
+    }
+    if ser.line {
+        let _ = writeln!(
+            s,
+            r#"<line x1="{x:.2}" y1="{mid:.2}" x2="{:.2}" y2="{mid:.2}" stroke="{c}" stroke-width="1.8"{}/>"#,
+            x + SAMPLE,
+            dash_attr(st.dash)
+        );
+    }
+    // a line's sample is its stroke; a point series' its marker (a circle as a path: a
+    // `<circle>` is a plotted point, the legend adds none)
+    if !ser.line {
+        let cx = x + SAMPLE / 2.0;
+        if st.marker == Marker::Circle {
             let _ = writeln!(
                 s,
-                r#"<rect x="{:.2}" y="{:.2}" width="12" height="12" fill="{c}"/><text x="{:.2}" y="{:.2}">{}</text>"#,
-                W - R + 10.0,
-                ly - 10.0,
-                W - R + 27.0,
-                ly,
-                esc(&ser.name)
+                r#"<path d="M{:.2} {mid:.2}a4 4 0 1 0 8 0a4 4 0 1 0 -8 0" fill="none" stroke="{c}" stroke-width="1.5"/>"#,
+                cx - 4.0
             );
+        } else {
+            marker(s, st.marker, c, cx, mid);
         }
-        s.push_str("</svg>\n");
-        s
     }
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.2}" y="{y:.2}">{}</text>"#,
+        x + SAMPLE + GAP,
+        esc(&ser.name)
+    );
 }
 
 #[cfg(test)]
@@ -209,11 +563,10 @@ mod tests {
             x_label: "h (um)".into(),
             y_label: "MCE (%)".into(),
             log_x: false,
-            series: vec![Series {
-                name: "a & b".into(),
-                points: vec![(1.0, 2.0), (2.0, 3.0), (3.0, f64::NAN)],
-                line: true,
-            }],
+            series: vec![Series::line(
+                "a & b",
+                vec![(1.0, 2.0), (2.0, 3.0), (3.0, f64::NAN)],
+            )],
         };
         let (a, b) = (c.render(), c.render());
         assert_eq!(a, b);
