@@ -197,8 +197,10 @@ fn write_file(path: &Path, text: &str) -> crate::analysis::Result<()> {
         .map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// One shape ratio against X/X0: a line per run, and the experimental points whose X/X0 is
-/// stated (the paper's Figs. 13-15).
+/// One shape ratio against X/X0: a line per variant (the runs that differ only in a seed), the
+/// mean over its seeds at each state with a translucent band from their smallest to their
+/// largest value (a variant of one run: a plain line), and the experimental points whose X/X0
+/// is stated (the paper's Figs. 13-15).
 fn shape_chart(
     states: &[tables::StateRow],
     labels: &[(String, String)],
@@ -206,29 +208,24 @@ fn shape_chart(
     material: &str,
     metric: &str,
 ) -> Chart {
-    let mut runs: Vec<&str> = states.iter().map(|s| s.run_id.as_str()).collect();
-    runs.dedup();
-    let mut series: Vec<Line> = runs
-        .iter()
-        .map(|run| {
-            Line::line(
-                labels
-                    .iter()
-                    .find(|(id, _)| id == run)
-                    .map_or_else(|| run[..8.min(run.len())].to_string(), |(_, l)| l.clone()),
-                states
-                    .iter()
-                    .filter(|s| s.run_id == *run)
-                    .filter_map(|s| {
-                        s.metrics
-                            .iter()
-                            .find(|(m, _)| *m == metric)
-                            .map(|(_, v)| (s.x_over_x0, *v))
-                    })
-                    .collect(),
-            )
+    let mut series: Vec<Line> = tables::pool_by_variant(states, labels, metric, false)
+        .into_iter()
+        .filter(|v| !v.points.is_empty())
+        .map(|v| {
+            let mean = v.points.iter().map(|p| (p.x_over_x0, p.mean)).collect();
+            if v.runs < 2 {
+                return Line::line(v.variant, mean);
+            }
+            let mut line = Line::line(format!("{} ({} seeds)", v.variant, v.runs), mean);
+            line.band = v
+                .points
+                .iter()
+                .map(|p| (p.x_over_x0, p.min, p.max))
+                .collect();
+            line
         })
         .collect();
+    let pooled = series.iter().any(|s| !s.band.is_empty());
     let mut sources: Vec<&str> = refs
         .iter()
         .filter(|p| p.material == material && p.metric == metric && p.x_over_x0.is_some())
@@ -246,7 +243,11 @@ fn shape_chart(
         ));
     }
     Chart {
-        title: format!("{metric} against X/X0"),
+        title: if pooled {
+            format!("{metric} against X/X0 (line: mean over seeds, band: min to max)")
+        } else {
+            format!("{metric} against X/X0")
+        },
         x_label: "X/X0".into(),
         y_label: metric.into(),
         log_x: false,
