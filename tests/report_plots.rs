@@ -253,3 +253,66 @@ fn report_tables_match_the_golden_files_and_the_bytes_repeat() {
         );
     }
 }
+
+/// The labels of an SVG's legend with their x, and the SVG's width.
+fn legend(svg: &str) -> (Vec<(f64, String)>, f64) {
+    let attr = |tag: &str, name: &str| -> f64 {
+        let k = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+        tag[k..k + tag[k..].find('"').unwrap()].parse().unwrap()
+    };
+    let width = attr(svg.lines().next().unwrap(), "width");
+    let start = svg.find("<g class=\"legend\">").expect("a legend");
+    let labels = svg[start..]
+        .lines()
+        .filter(|l| l.starts_with("<text"))
+        .map(|l| {
+            let text = &l[l.find('>').unwrap() + 1..l.rfind("</text>").unwrap()];
+            (attr(l, "x"), text.replace("&amp;", "&"))
+        })
+        .collect();
+    (labels, width)
+}
+
+#[test]
+fn the_fixture_charts_pool_seeds_and_show_every_legend_entry_whole() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = fixture_reports(tmp.path());
+    let svgs: Vec<(&String, String)> = files
+        .iter()
+        .filter(|(n, _)| n.ends_with(".svg"))
+        .map(|(n, b)| (n, String::from_utf8(b.clone()).unwrap()))
+        .collect();
+    assert_eq!(svgs.len(), 7);
+    for (name, svg) in &svgs {
+        let (labels, width) = legend(svg);
+        assert!(!labels.is_empty(), "{name}");
+        for (x, text) in &labels {
+            let end = x + cellsph::report::svg::text_width(text, cellsph::report::svg::FONT_SIZE);
+            assert!(end <= width, "{name}: {text:?} ends at {end} > {width}");
+        }
+        // no two lines of a chart alike
+        let mut styles: Vec<String> = svg
+            .lines()
+            .filter(|l| l.starts_with("<polyline"))
+            .map(|l| l[..l.find(" points=").unwrap()].to_string())
+            .collect();
+        let n = styles.len();
+        styles.sort();
+        styles.dedup();
+        assert_eq!(styles.len(), n, "{name}: two lines drawn alike");
+    }
+    for metric in ["area", "diameter", "roundness"] {
+        let name = format!("ablation/{metric}_vs_dryness.svg");
+        let svg = String::from_utf8(files[&name].clone()).unwrap();
+        // 6 variants x 3 seeds: one line and one band per variant
+        assert_eq!(svg.matches("<polyline").count(), 6, "{name}");
+        assert_eq!(svg.matches("<polygon class=\"band\"").count(), 6, "{name}");
+        let (labels, _) = legend(&svg);
+        assert_eq!(labels.len(), 8, "{name}: 6 variants, 2 sources: {labels:?}");
+        assert!(
+            labels.iter().all(|(_, l)| !l.contains("wc-seed")),
+            "{labels:?}"
+        );
+        assert!(labels.iter().any(|(_, l)| l == "hand_b"));
+    }
+}

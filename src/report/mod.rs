@@ -394,3 +394,6 @@ pub fn write_all(exps: &[Experiment], inp: &ReportInputs) -> crate::analysis::Re
     write_file(&readme, &md)?;
     Ok(vec![readme, path])
 }
+
+#[cfg(test)]
+mod tests;

@@ -573,4 +573,194 @@ mod tests {
         assert!(a.contains("MCE &lt;vs&gt; h") && a.contains("a &amp; b"));
         assert_eq!(a.matches("<circle").count(), 2, "the NaN point is dropped");
     }
+
+    /// DejaVu Sans's advance widths of ASCII 32-126, in its 2048 units per em (read from
+    /// DejaVuSans.ttf 2.37 with Pillow's `ImageFont.getlength`).
+    const DEJAVU_SANS: [u16; 95] = [
+        651, 821, 942, 1716, 1303, 1946, 1597, 563, 799, 799, 1024, 1716, 651, 739, 651, 690, 1303,
+        1303, 1303, 1303, 1303, 1303, 1303, 1303, 1303, 1303, 690, 690, 1716, 1716, 1716, 1087,
+        2048, 1401, 1405, 1430, 1577, 1294, 1178, 1587, 1540, 604, 604, 1343, 1141, 1767, 1532,
+        1612, 1235, 1612, 1423, 1300, 1251, 1499, 1401, 2025, 1403, 1251, 1403, 799, 690, 799,
+        1716, 1024, 1024, 1255, 1300, 1126, 1300, 1260, 721, 1300, 1298, 569, 569, 1186, 569, 1995,
+        1298, 1253, 1300, 1300, 842, 1067, 803, 1298, 1212, 1675, 1212, 1212, 1075, 1303, 690,
+        1303, 1716,
+    ];
+
+    #[test]
+    fn the_width_estimate_is_an_upper_bound_of_dejavu_sans() {
+        for (k, &w) in DEJAVU_SANS.iter().enumerate() {
+            let c = char::from(32 + k as u8);
+            assert!(
+                char_em(c) >= f64::from(w) / 2048.0,
+                "{c:?}: estimated {} em, DejaVu Sans {:.3} em",
+                char_em(c),
+                f64::from(w) / 2048.0
+            );
+        }
+        // and not so loose that a legend wastes half its width: within 25 % on a label
+        let label = "fluid-tension=allow wc-seed=1 ablation=no-wc-no-wb";
+        let dejavu = 326.48; // px at 12 px
+        let est = text_width(label, 12.0);
+        assert!(est >= dejavu && est < 1.25 * dejavu, "{est}");
+    }
+
+    /// (x, y, text) of the legend's labels, and the canvas width and height.
+    fn legend_labels(svg: &str) -> (Vec<(f64, f64, String)>, f64, f64) {
+        let num = |tag: &str, name: &str| -> f64 {
+            let k = tag.find(&format!(" {name}=\"")).expect(name) + name.len() + 3;
+            tag[k..k + tag[k..].find('"').unwrap()].parse().unwrap()
+        };
+        let head = svg.lines().next().unwrap();
+        let legend = &svg[svg.find("<g class=\"legend\">").unwrap()..];
+        let labels = legend
+            .lines()
+            .filter(|l| l.starts_with("<text"))
+            .map(|l| {
+                let text = &l[l.find('>').unwrap() + 1..l.rfind("</text>").unwrap()];
+                let text = text
+                    .replace("&lt;", "<")
+                    .replace("&gt;", ">")
+                    .replace("&amp;", "&");
+                (num(l, "x"), num(l, "y"), text)
+            })
+            .collect();
+        (labels, num(head, "width"), num(head, "height"))
+    }
+
+    fn chart_of(names: &[String]) -> Chart {
+        Chart {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            log_x: false,
+            series: names
+                .iter()
+                .enumerate()
+                .map(|(k, n)| Series::line(n.clone(), vec![(0.0, k as f64), (1.0, 1.0)]))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn every_legend_label_fits_the_canvas_and_its_column() {
+        let ablation: Vec<String> = ["full", "no-wb", "no-wc", "no-wc-no-wb"]
+            .iter()
+            .flat_map(|a| {
+                (1..=3).map(move |s| format!("fluid-tension=allow wc-seed={s} ablation={a}"))
+            })
+            .collect();
+        let long = vec![
+            "W".repeat(90),
+            "a label & <one> that runs on and on: mmmm ==== @@@@ %%%% wwww MMMM".into(),
+        ];
+        let short: Vec<String> = (0..24).map(|k| format!("s{k}")).collect();
+        for names in [ablation, long, short] {
+            let svg = chart_of(&names).render();
+            let (labels, w, h) = legend_labels(&svg);
+            assert_eq!(labels.len(), names.len(), "every series has its entry");
+            for (x, y, text) in &labels {
+                assert!(
+                    x + text_width(text, FONT_SIZE) <= w,
+                    "{text:?} at x = {x} ends past the width {w}"
+                );
+                assert!(*y <= h - 4.0, "{text:?} at y = {y} below the height {h}");
+                assert!(*y > T + PLOT_H, "{text:?} at y = {y} is over the plot");
+            }
+            // entries side by side do not run into each other
+            for (a, b) in labels.iter().zip(&labels[1..]) {
+                for (p, q) in [(a, b), (b, a)] {
+                    if p.1 == q.1 && p.0 < q.0 {
+                        assert!(p.0 + text_width(&p.2, FONT_SIZE) < q.0 - SAMPLE);
+                    }
+                }
+            }
+        }
+        // short labels share rows: 24 of them need fewer than 24 rows
+        let svg = chart_of(&(0..24).map(|k| format!("s{k}")).collect::<Vec<_>>()).render();
+        let (labels, _, _) = legend_labels(&svg);
+        let mut ys: Vec<String> = labels.iter().map(|l| format!("{}", l.1)).collect();
+        ys.sort();
+        ys.dedup();
+        assert!(ys.len() < 12, "{} rows", ys.len());
+    }
+
+    /// (stroke, stroke-dasharray) of every polyline of a rendered chart.
+    fn line_styles(svg: &str) -> Vec<(String, String)> {
+        let attr = |l: &str, name: &str| -> String {
+            l.find(&format!(" {name}=\""))
+                .map(|k| {
+                    let k = k + name.len() + 3;
+                    l[k..k + l[k..].find('"').unwrap()].to_string()
+                })
+                .unwrap_or_default()
+        };
+        svg.lines()
+            .filter(|l| l.starts_with("<polyline"))
+            .map(|l| (attr(l, "stroke"), attr(l, "stroke-dasharray")))
+            .collect()
+    }
+
+    #[test]
+    fn n_series_get_n_distinct_styles() {
+        for n in [1, 8, 9, 18, 24, 32] {
+            let names: Vec<String> = (0..n).map(|k| format!("run {k}")).collect();
+            let mut drawn = line_styles(&chart_of(&names).render());
+            assert_eq!(drawn.len(), n);
+            drawn.sort();
+            drawn.dedup();
+            assert_eq!(
+                drawn.len(),
+                n,
+                "{n} lines, {} distinct (colour, dash)",
+                drawn.len()
+            );
+        }
+        // 24 point series after 6 lines: no two share colour and marker
+        let mut series: Vec<Series> = (0..6)
+            .map(|k| Series::line(format!("l{k}"), vec![(0.0, 0.0), (1.0, 1.0)]))
+            .collect();
+        series.extend((0..24).map(|k| Series::points(format!("p{k}"), vec![(0.5, 0.5)])));
+        let st = styles(&series);
+        let mut points: Vec<(&str, Marker)> =
+            st[6..].iter().map(|s| (s.colour, s.marker)).collect();
+        assert!(st[6..].iter().all(|s| s.marker != Marker::Dot));
+        points.sort_by_key(|p| format!("{p:?}"));
+        points.dedup();
+        assert_eq!(points.len(), 24);
+    }
+
+    #[test]
+    fn a_band_is_drawn_behind_the_lines_and_widens_the_range() {
+        let mut pooled = Series::line("pooled", vec![(0.0, 1.0), (1.0, 2.0)]);
+        pooled.band = vec![(0.0, -10.0, 1.5), (1.0, 1.5, 30.0)];
+        let c = Chart {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            log_x: false,
+            series: vec![Series::line("plain", vec![(0.0, 0.0), (1.0, 1.0)]), pooled],
+        };
+        let svg = c.render();
+        assert_eq!(svg.matches("<polygon class=\"band\"").count(), 1);
+        let band = svg.find("<polygon").unwrap();
+        assert!(svg.find("<polyline").unwrap() > band, "lines over the band");
+        let pts = &svg[band..];
+        let pts = &pts[pts.find("points=\"").unwrap() + 8..];
+        let pts: Vec<(f64, f64)> = pts[..pts.find('"').unwrap()]
+            .split(' ')
+            .map(|p| {
+                let (x, y) = p.split_once(',').unwrap();
+                (x.parse().unwrap(), y.parse().unwrap())
+            })
+            .collect();
+        assert_eq!(pts.len(), 4, "upper edge there, lower edge back");
+        // the band's edges set the range: -10 and 30 lie inside the plot area
+        let (top, bottom) = pts
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        assert!(top > T && bottom < T + PLOT_H, "{top} {bottom}");
+        // upper edge: 1.5 at x = 0 then 30 at x = 1; lower edge back: 1.5 at x = 1, -10 at x = 0
+        assert!(pts[0].0 < pts[1].0 && pts[2].0 > pts[3].0);
+        assert!(pts[1].1 < pts[0].1 && pts[3].1 > pts[2].1);
+    }
 }
