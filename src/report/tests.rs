@@ -107,6 +107,12 @@ fn check_pooled(chart: &Chart, n: usize) {
                 assert!(line.band.is_empty(), "a variant of one run is a plain line");
                 continue;
             }
+            assert_eq!(
+                line.band.len(),
+                XS.len(),
+                "{}: a band point per state",
+                line.name
+            );
             assert_eq!(line.band[k], (x, lo, hi), "{} at {x}", line.name);
             assert!(lo < hi || vals.len() == 1 || x == 1.0);
         }
@@ -130,7 +136,7 @@ fn sweep_lines_plot_the_numbers_not_their_table_text() {
     // 4 significant digits in the table ("2.500e-6", "1.235 (smallest abs MCE)"), full here
     let groups = vec![
         g(&["fixed"], 2.5e-6, Some(1.23456789), 1.0),
-        g(&["fixed"], 2.5e-5, Some(-3.14159265), 1.0),
+        g(&["fixed"], 2.5e-5, Some(-3.04159265), 1.0),
         g(&["fixed"], 2.5e-4, None, 1.0),
         g(&["neighbours"], 2.5e-6, Some(7.7777777), 3.0),
         g(&["neighbours"], 2.5e-5, Some(8.8888888), 3.0),
@@ -140,7 +146,7 @@ fn sweep_lines_plot_the_numbers_not_their_table_text() {
     assert_eq!(mce.series[0].name, "mean MCE, fixed");
     assert_eq!(
         mce.series[0].points,
-        vec![(2.5e-6, 1.23456789), (2.5e-5, -3.14159265)],
+        vec![(2.5e-6, 1.23456789), (2.5e-5, -3.04159265)],
         "a group without a mean has no point"
     );
     assert!(mce.series[0].band.is_empty(), "one run per group: no band");
