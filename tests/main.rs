@@ -14,6 +14,7 @@ mod inflation;
 mod manifest;
 mod manifest_errors;
 mod monitors;
+mod report_plots;
 mod run_flags;
 mod slurm;
 mod wall;
