@@ -326,6 +326,7 @@ fn frame_times(c: &mut Ctx, raw: &[At<RawValue>]) -> Vec<FrameTime> {
         match &f.v {
             RawValue::Str(s) if s == "start" => frames.push(FrameTime::Start),
             RawValue::Str(s) if s == "end" => frames.push(FrameTime::End),
+            RawValue::Str(s) if s == "states" => frames.push(FrameTime::States),
             RawValue::Int(n) if *n >= 0 => frames.push(FrameTime::At(*n as f64)),
             RawValue::Float(x) if *x >= 0.0 => frames.push(FrameTime::At(*x)),
             RawValue::Str(s) => match value_text(&f.v, "s")
@@ -336,13 +337,13 @@ fn frame_times(c: &mut Ctx, raw: &[At<RawValue>]) -> Vec<FrameTime> {
                 _ => c.err(
                     f,
                     "recording.frames",
-                    format!("`{s}` is not \"start\", \"end\" or a time >= 0 (s, or e.g. \"5 us\")"),
+                    format!("`{s}` is not \"start\", \"end\", \"states\" or a time >= 0 (s, or e.g. \"5 us\")"),
                 ),
             },
             _ => c.err(
                 f,
                 "recording.frames",
-                "a frame time is \"start\", \"end\" or a time >= 0 in s",
+                "a frame time is \"start\", \"end\", \"states\" or a time >= 0 in s",
             ),
         }
     }

@@ -42,6 +42,8 @@ named_enum! {
 pub enum FrameTime {
     Start,
     End,
+    /// At every measured state (the fresh state, then each dryness state), as it was measured.
+    States,
     /// At the first sample at or after this simulated time [s].
     At(f64),
 }

@@ -168,20 +168,35 @@ impl RecentSamples {
     }
 }
 
+/// What the caller of [`run`] sees: every sample, and every state as it is measured. A closure
+/// `FnMut(&Sample, &System) -> bool` is an observer of the samples alone.
+pub trait Observer {
+    /// A sample of the time series (one per cell); `false` stops the run.
+    fn sample(&mut self, s: &Sample, sys: &System) -> bool;
+    /// A state measured (the fresh state, then each dryness state), the system as it was.
+    fn state(&mut self, _state: &StateOutcome, _sys: &System) {}
+}
+
+impl<F: FnMut(&Sample, &System) -> bool> Observer for F {
+    fn sample(&mut self, s: &Sample, sys: &System) -> bool {
+        self(s, sys)
+    }
+}
+
 /// Inflates, then dries through every state. `observe` sees every sample (with its state index)
-/// and returns `false` to stop the run.
+/// and may stop the run, and sees every state as it is measured.
 pub fn run(
     sys: &mut System,
     cfg: &InflationConfig,
     dry: &DryingConfig,
-    observe: &mut dyn FnMut(&Sample, &System) -> bool,
+    observe: &mut dyn Observer,
 ) -> DryingOutcome {
     let clock = Instant::now();
     let n_cells = sys.state.cells.len();
     let mut fresh_window = RecentSamples::new(cfg.window);
     let infl = inflation::run(sys, cfg, &mut |smp, sys| {
         fresh_window.push(smp.clone());
-        observe(smp, sys)
+        observe.sample(smp, sys)
     });
     let mut out = DryingOutcome {
         status: infl.status.clone(),
@@ -220,6 +235,7 @@ pub fn run(
         t_s: sys.state.t,
         wall_seconds: clock.elapsed().as_secs_f64(),
     });
+    observe.state(out.states.last().expect("the fresh state"), sys);
     for (k, &x_target) in dry.states.iter().enumerate() {
         let index = k + 1;
         let turgor = dry.turgor0 * x_target;
@@ -270,7 +286,7 @@ pub fn run(
                         pressure: smp.mean_pressure_pa,
                     });
                     all_steady &= test.steady(osmotic.then_some(turgor));
-                    stop |= !observe(&smp, sys);
+                    stop |= !observe.sample(&smp, sys);
                     history.push(smp);
                 }
                 if stop {
@@ -316,6 +332,7 @@ pub fn run(
             t_s: sys.state.t,
             wall_seconds: clock.elapsed().as_secs_f64(),
         });
+        observe.state(out.states.last().expect("this state"), sys);
     }
     out
 }

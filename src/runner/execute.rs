@@ -5,7 +5,7 @@
 //! mistake for a finished one, and no table of an unfinished run.
 
 use crate::manifest::{FrameField, FrameTime, RunSpec};
-use crate::model::drying::{CellState, StateOutcome};
+use crate::model::drying::{CellState, Observer, StateOutcome};
 use crate::model::inflation::Sample;
 use crate::model::system::System;
 use crate::record::rows::StateRow;
@@ -320,6 +320,58 @@ fn push_frame(t: &mut Table, run_id: &str, frame: u64, sys: &System, fields: &[F
     }
 }
 
+/// The observer of a run: every sample a series row (and the progress bar), and the frames the
+/// recording asks for at their times and at every measured state.
+struct Recorder<'a> {
+    spec: &'a RunSpec,
+    progress: Progress<'a>,
+    series: Table,
+    frames: Table,
+    /// Frame times still to come [s], in order.
+    pending: Vec<f64>,
+    at_states: bool,
+    frame_no: u64,
+    /// A series row that did not fit the schema (ends the run).
+    bad_row: Option<String>,
+}
+
+impl Recorder<'_> {
+    fn frame(&mut self, sys: &System) {
+        let fields = &self.spec.recording.fields;
+        push_frame(&mut self.frames, &self.spec.id, self.frame_no, sys, fields);
+        self.frame_no += 1;
+    }
+}
+
+impl Observer for Recorder<'_> {
+    fn sample(&mut self, s: &Sample, sys: &System) -> bool {
+        let mut row = serde_json::to_value(s).expect("sample serialises");
+        row["run_id"] = Value::String(self.spec.id.clone());
+        if let Err(e) = self.series.push_json(&row) {
+            self.bad_row = Some(format!("a series row: {e}"));
+            return false;
+        }
+        if s.cell == 0 {
+            while self
+                .pending
+                .first()
+                .is_some_and(|&t| s.t_s >= t * (1.0 - 1e-9))
+            {
+                self.pending.remove(0);
+                self.frame(sys);
+            }
+            (self.progress)(s);
+        }
+        true
+    }
+
+    fn state(&mut self, _state: &StateOutcome, sys: &System) {
+        if self.at_states {
+            self.frame(sys);
+        }
+    }
+}
+
 fn simulate_and_record(
     spec: &RunSpec,
     dir: &Path,
@@ -327,53 +379,36 @@ fn simulate_and_record(
     progress: Progress,
 ) -> Result<Execution, String> {
     let threads = rayon::current_num_threads();
-    let mut series = Table::new(SERIES);
-    let fields = &spec.recording.fields;
-    let mut frames = Table::new(&frame_schema(fields));
-    let mut pending: Vec<f64> = spec
-        .recording
-        .frames
+    let frame_times = &spec.recording.frames;
+    let mut pending: Vec<f64> = frame_times
         .iter()
         .filter_map(|f| match f {
             FrameTime::Start => Some(0.0),
             FrameTime::At(t) => Some(*t),
-            FrameTime::End => None,
+            FrameTime::End | FrameTime::States => None,
         })
         .collect();
     pending.sort_by(f64::total_cmp);
     pending.dedup();
-    let mut frame_no = 0u64;
-    let mut bad_row = None;
-    let res = single::run(
-        &spec.params,
-        spec.scene,
-        spec.protocol,
-        threads,
-        &mut |s, sys| {
-            let mut row = serde_json::to_value(s).expect("sample serialises");
-            row["run_id"] = Value::String(spec.id.clone());
-            if let Err(e) = series.push_json(&row) {
-                bad_row = Some(format!("a series row: {e}"));
-                return false;
-            }
-            if s.cell == 0 {
-                while pending.first().is_some_and(|&t| s.t_s >= t * (1.0 - 1e-9)) {
-                    pending.remove(0);
-                    push_frame(&mut frames, &spec.id, frame_no, sys, fields);
-                    frame_no += 1;
-                }
-                progress(s);
-            }
-            true
-        },
-    )
-    .map_err(|errs| errs.join("; "))?;
-    if let Some(e) = bad_row {
+    let mut rec = Recorder {
+        spec,
+        progress,
+        series: Table::new(SERIES),
+        frames: Table::new(&frame_schema(&spec.recording.fields)),
+        pending,
+        at_states: frame_times.contains(&FrameTime::States),
+        frame_no: 0,
+        bad_row: None,
+    };
+    let res = single::run(&spec.params, spec.scene, spec.protocol, threads, &mut rec)
+        .map_err(|errs| errs.join("; "))?;
+    if let Some(e) = rec.bad_row.take() {
         return Err(e);
     }
-    if spec.recording.frames.contains(&FrameTime::End) {
-        push_frame(&mut frames, &spec.id, frame_no, &res.system, fields);
+    if frame_times.contains(&FrameTime::End) {
+        rec.frame(&res.system);
     }
+    let Recorder { series, frames, .. } = rec;
     let mut states = Table::new(STATES);
     for row in state_rows(&spec.id, &res.states) {
         states

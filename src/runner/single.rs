@@ -5,7 +5,7 @@
 
 use crate::manifest::Protocol;
 use crate::model::drying::{self, DryingConfig, StateOutcome};
-use crate::model::inflation::{Outcome, Sample, Status};
+use crate::model::inflation::{Outcome, Status};
 use crate::model::limits::Limits;
 use crate::model::params::Params;
 use crate::model::system::System;
@@ -65,7 +65,7 @@ pub fn run(
     scene_kind: Scene,
     protocol: Protocol,
     threads: usize,
-    observe: &mut dyn FnMut(&Sample, &System) -> bool,
+    observe: &mut dyn drying::Observer,
 ) -> Result<SimulateResult, Vec<String>> {
     let start = Instant::now();
     let dries = protocol == Protocol::Drying;
