@@ -400,7 +400,7 @@ fn simulate_and_record(
         frame_no: 0,
         bad_row: None,
     };
-    let res = single::run(&spec.params, spec.scene, spec.protocol, threads, &mut rec)
+    let res = single::run_observed(&spec.params, spec.scene, spec.protocol, threads, &mut rec)
         .map_err(|errs| errs.join("; "))?;
     if let Some(e) = rec.bad_row.take() {
         return Err(e);

@@ -5,7 +5,7 @@
 
 use crate::manifest::Protocol;
 use crate::model::drying::{self, DryingConfig, StateOutcome};
-use crate::model::inflation::{Outcome, Status};
+use crate::model::inflation::{Outcome, Sample, Status};
 use crate::model::limits::Limits;
 use crate::model::params::Params;
 use crate::model::system::System;
@@ -61,6 +61,17 @@ pub fn drying_config(p: &Params, protocol: Protocol, sys: &System) -> DryingConf
 
 /// Builds the scene and runs its protocol; `observe` sees every sample and may stop the run.
 pub fn run(
+    p: &Params,
+    scene_kind: Scene,
+    protocol: Protocol,
+    threads: usize,
+    mut observe: &mut dyn FnMut(&Sample, &System) -> bool,
+) -> Result<SimulateResult, Vec<String>> {
+    run_observed(p, scene_kind, protocol, threads, &mut observe)
+}
+
+/// [`run`] with an observer that also sees every state as it is measured.
+pub fn run_observed(
     p: &Params,
     scene_kind: Scene,
     protocol: Protocol,
