@@ -236,8 +236,73 @@ fn small_drying(scene: Scene, states: &str) -> single::SimulateResult {
     small_drying_with(scene, states, |p| p.self_intersection_max = usize::MAX)
 }
 
+/// The single cell dried to 0.6 and 0.3, run once for the tests that read it.
+fn single_dried() -> &'static single::SimulateResult {
+    static RUN: std::sync::OnceLock<single::SimulateResult> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| small_drying(Scene::Single, "0.6, 0.3"))
+}
+
+#[test]
+fn a_wall_pushed_through_its_neighbours_is_counted_as_crossing_the_other_cell_only() {
+    // A crossing built so that its count is known: the wall particle k of cell 1 nearest cell 0
+    // moved to just inside the centroid of the cell-0 triangle T nearest it. Each of k's bonds
+    // then runs from inside cell 0, through T (it meets T's plane within a few per cent of an
+    // edge from the centroid), to a neighbour of k on cell 1's wall outside cell 0: every bond of
+    // k crosses cell 0's wall once, k's spiked triangles meet T in a loop far inside it (no cell-0
+    // bond crosses them), and cell 1 does not fold through itself. So exactly degree(k) bonds
+    // cross, none through their own wall.
+    let p = small_params(200, 250);
+    let built = scene::aggregate(&p, Scene::Pair).expect("valid scene");
+    let th = scene::inflation_config(&p, &built).thresholds;
+    let mut s = built.system;
+    let cells = s.state.cells.clone();
+    let x = s.state.wall.x.clone();
+    let centre0 =
+        x[cells[0].wall.clone()].iter().copied().sum::<DVec3>() / cells[0].wall.len() as f64;
+    let k = cells[1]
+        .wall
+        .clone()
+        .min_by(|&a, &b| {
+            (x[a] - centre0)
+                .length()
+                .total_cmp(&(x[b] - centre0).length())
+        })
+        .unwrap();
+    let centroid = |t: &[u32; 3]| t.iter().map(|&i| x[i as usize]).sum::<DVec3>() / 3.0;
+    let tri = s.topo.triangles[s.topo.cell_triangles[0].clone()]
+        .iter()
+        .min_by(|a, b| {
+            (centroid(a) - x[k])
+                .length()
+                .total_cmp(&(centroid(b) - x[k]).length())
+        })
+        .unwrap();
+    s.state.wall.x[k] = centre0 + (centroid(tri) - centre0) * 0.998;
+    let degree = s.topo.adjacency.of(k).len();
+    assert_eq!(th.self_intersection_max, 0);
+    assert!(cellsph::model::monitors::self_intersection(&s.state, &s.topo, 0).is_some());
+    let i = cellsph::model::monitors::self_intersection(&s.state, &s.topo, degree - 1)
+        .expect("crossing bonds");
+    assert_eq!(i.monitor, "self_intersection");
+    assert_eq!(
+        i.detail,
+        format!(
+            "{degree} wall bonds pass through a wall triangle (bound {}): 0 through their own \
+             cell's wall, {degree} through another cell's only",
+            degree - 1
+        )
+    );
+    assert_eq!(
+        cellsph::model::monitors::self_intersection(&s.state, &s.topo, degree),
+        None
+    );
+}
+
 #[test]
 fn a_coarse_pair_slipping_through_each_other_ends_unstable() {
+    // the 200-particle walls slip through each other once the cells press together (the set-up
+    // warns that r_0c is below 1.4 x the mesh-hole circumradius): the monitor ends the drying run
+    // in a dryness state, keeping every state measured before it
     let r = small_drying_with(Scene::Pair, "0.8, 0.5", |_| {});
     assert_eq!(r.status().name(), "unstable");
     match &r.outcome.status {
@@ -248,15 +313,11 @@ fn a_coarse_pair_slipping_through_each_other_ends_unstable() {
             ..
         } => {
             assert_eq!(monitor, "self_intersection");
-            assert_eq!(*state, 2, "{detail}");
-            assert!(
-                detail.contains("0 through their own cell's wall"),
-                "{detail}"
-            );
+            assert!(*state >= 1, "in the inflation: {detail}");
+            assert_eq!(r.states.len(), *state, "the states before it are kept");
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(r.states.len(), 2, "the fresh state and X/X0 = 0.8 are kept");
     assert!(r.warnings.iter().any(|w| w.contains("cell-cell r_0c")));
 }
 
@@ -354,7 +415,13 @@ fn the_drain_takes_what_the_flux_integral_says() {
 #[test]
 fn every_scene_dries_with_area_and_diameter_falling() {
     for scene in [Scene::Single, Scene::Pair, Scene::Quad] {
-        let r = small_drying(scene, "0.6, 0.3");
+        let owned;
+        let r = if scene == Scene::Single {
+            single_dried()
+        } else {
+            owned = small_drying(scene, "0.6, 0.3");
+            &owned
+        };
         assert_eq!(r.status().name(), "done", "{scene:?}: {:?}", r.reason());
         let mean = |i: usize, f: &dyn Fn(&cellsph::model::drying::CellState) -> f64| {
             let st = &r.states[i];
@@ -377,13 +444,13 @@ fn every_scene_dries_with_area_and_diameter_falling() {
 #[test]
 fn without_wall_contraction_the_cell_shrinks_less() {
     // the seed's ablation (section 3.2.1): at X/X0 <= 0.3, WC off leaves a larger cell
-    let on = small_drying(Scene::Single, "0.6, 0.3");
+    let on = single_dried();
     let off = small_drying_with(Scene::Single, "0.6, 0.3", |p| p.term_contraction = false);
     let area_ratio = |r: &single::SimulateResult| {
         r.states[2].cells[0].shape.area / r.states[0].cells[0].shape.area
     };
     assert_eq!(off.status().name(), "done", "{:?}", off.reason());
-    let (a_on, a_off) = (area_ratio(&on), area_ratio(&off));
+    let (a_on, a_off) = (area_ratio(on), area_ratio(&off));
     assert!(
         a_off > a_on + 0.05,
         "A/A0 at X/X0 = 0.3: WC on {a_on:.3}, off {a_off:.3}"

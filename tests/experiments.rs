@@ -1,6 +1,6 @@
 //! Every manifest in `experiments/` expands, and a sample of its runs (the first, the last, and
 //! one of each scene and protocol it uses) runs at a tiny size with every other parameter as the
-//! manifest sets it, ending done, unstable or budget_exceeded, never failing.
+//! manifest sets it, ending with the status that run is expected to have.
 
 use cellsph::manifest::{self, RunSpec};
 use cellsph::runner::single;
@@ -22,6 +22,43 @@ fn tiny(r: &RunSpec) -> cellsph::model::params::Params {
     p.state_min_time_s = 0.5e-6;
     p.state_max_time_s = 1e-6;
     p
+}
+
+/// The status each sampled smoke run must end with, and why. A run the table does not list fails
+/// the test: a new manifest (or a new sample) states what its smoke run is expected to do.
+fn expected_status(manifest: &str, label: &str) -> Option<&'static str> {
+    Some(match (manifest, label) {
+        // The stiff contraction (beta_wc = 4) takes 20 % off every rest length by X/X0 = 0.95:
+        // the wall snaps inwards faster than the fluid can follow. It ends unstable at the
+        // paper's resolution too (reports/stability: escape at X/X0 = 0.5); at 200 particles the
+        // kinetic energy passes its bound first.
+        ("stability", "case=wc-stiff") => "unstable",
+        // Every other sampled run is one the committed reports show done at the paper's
+        // resolution (reports/<manifest>/README.md), and the smoke run stops at X/X0 = 0.95,
+        // before any of the driest states where the ablations without WC or WB fail.
+        ("ablation", "fluid-tension=allow wc-seed=1 ablation=full")
+        | ("ablation", "fluid-tension=clamp wc-seed=3 ablation=no-wc-no-wb")
+        | ("aggregates", "scene=single wc-seed=1")
+        | ("aggregates", "scene=quad wc-seed=3")
+        | ("aggregates", "scene=pair wc-seed=1")
+        | ("permeability", "permeability=2.5e-4")
+        | ("permeability", "permeability=2.5e-10")
+        | ("quickstart", "permeability=2.5e-5 n-fluid=400 n-wall=300 smoothing-length=1.16e-5")
+        | ("quickstart", "permeability=2.5e-6 n-fluid=700 n-wall=500 smoothing-length=9.8e-6")
+        | (
+            "resolution",
+            "kernel-gradient=standard smoothing-length-scaling=fixed n-fluid=1050 n-wall=1008",
+        )
+        | (
+            "resolution",
+            "kernel-gradient=renormalised smoothing-length-scaling=neighbours n-fluid=3859 n-wall=2516",
+        )
+        | ("smoothing-length", "kernel-gradient=standard smoothing-length=5.6e-6")
+        | ("smoothing-length", "kernel-gradient=renormalised smoothing-length=8.8e-6")
+        | ("stability", "case=bending-x100")
+        | ("stability", "case=quad-dry-0-1") => "done",
+        _ => return None,
+    })
 }
 
 #[test]
@@ -47,6 +84,7 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
             "experiments/{name}.toml"
         );
     }
+    let mut checked = 0;
     for f in &files {
         let exp = manifest::load(f).unwrap_or_else(|d| panic!("{}: {d:#?}", f.display()));
         let mut sample: Vec<&RunSpec> = vec![&exp.runs[0], exp.runs.last().unwrap()];
@@ -62,12 +100,15 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
             let res = single::run(&tiny(r), r.scene, r.protocol, 1, &mut |_, _| true)
                 .unwrap_or_else(|e| panic!("{} {}: {e:?}", f.display(), r.label));
             let status = res.status().name();
-            assert!(
-                ["done", "unstable", "budget_exceeded"].contains(&status),
-                "{} {}: {status}",
-                f.display(),
-                r.label
-            );
+            let stem = f.file_stem().unwrap().to_string_lossy();
+            let want = expected_status(&stem, &r.label).unwrap_or_else(|| {
+                panic!(
+                    "{stem} {}: no expected status for this sampled run",
+                    r.label
+                )
+            });
+            assert_eq!(status, want, "{stem} {}: {:?}", r.label, res.reason());
+            checked += 1;
             let text = serde_json::to_string(&res.summary()).unwrap();
             assert!(
                 !text.contains("NaN") && !text.contains("Infinity"),
@@ -75,4 +116,6 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
             );
         }
     }
+    // the sample of the seven manifests: first, last, and one per scene and protocol
+    assert_eq!(checked, 16, "sampled runs");
 }

@@ -1,4 +1,5 @@
-//! The wall alone under a prescribed internal pressure settles where the spring network's
+//! The wall mesh is the ideal triangulated sphere within the Fibonacci mesh's stated irregularity,
+//! and the wall alone under a prescribed internal pressure settles where the spring network's
 //! equilibrium says it must (docs/model.md 7 item 4):
 //!
 //! - the virial of the network balances the load exactly: sum_b T_b r_b = 3 P V at equilibrium
@@ -73,4 +74,52 @@ fn pressurised_wall_settles_at_the_spring_network_radius() {
         (strain / laplace - 1.0).abs() < 0.2,
         "strain {strain:.5} vs Young-Laplace {laplace:.5}"
     );
+}
+
+/// The edge of the ideal triangulated sphere with `n` vertices: 2n - 4 equal equilateral
+/// spherical triangles of area 4 pi R^2 / (2n - 4) (spherical excess E = 4 pi / (2n - 4), so each
+/// angle is alpha = (pi + E) / 3 and the side s [rad] has cos s = cos alpha / (1 - cos alpha)),
+/// each edge the chord 2 R sin(s/2).
+fn ideal_edge(n: usize, radius: f64) -> f64 {
+    use std::f64::consts::PI;
+    let excess = 4.0 * PI / (2 * n - 4) as f64;
+    let alpha = (PI + excess) / 3.0;
+    let s = (alpha.cos() / (1.0 - alpha.cos())).acos();
+    2.0 * radius * (0.5 * s).sin()
+}
+
+#[test]
+fn the_wall_mesh_edges_are_the_ideal_triangulations_within_the_fibonacci_spread() {
+    use cellsph::model::geometry::Mesh;
+    // the formula's check: the icosahedron (12 vertices) is the ideal triangulation
+    let r: f64 = 75e-6;
+    let icosahedron = r * 4.0 / (10.0 + 2.0 * 5f64.sqrt()).sqrt();
+    assert!((ideal_edge(12, r) / icosahedron - 1.0).abs() < 1e-12);
+    // docs/model.md 0.5 item 1: 6.28 um is the ideal value at 2067 vertices
+    assert!((ideal_edge(2067, r) - 6.28e-6).abs() < 0.005e-6);
+    for n in [500, 1008, 2067, 2516] {
+        let m = Mesh::fibonacci_sphere(n, r);
+        // The Fibonacci mesh is irregular: its mean edge (what r_0 and "x l_w" are measured in)
+        // lies above the ideal one, since of all triangles of one area the equilateral has the
+        // shortest perimeter; docs/model.md 0.5 item 1 states +2.5 % at 2067 (6.44 against 6.28
+        // um). Held to 0-4 % at every resolution.
+        let mean = m.mean_edge();
+        let ratio = mean / ideal_edge(n, r);
+        assert!(
+            (1.0..1.04).contains(&ratio),
+            "n = {n}: mean edge {mean:e} m is {ratio} x the ideal {:e} m",
+            ideal_edge(n, r)
+        );
+        // and its edges spread over 0.79-1.34 x the mean (ibid.; to the two digits printed)
+        let (lo, hi) = m
+            .bond_lengths()
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &x| {
+                (a.min(x / mean), b.max(x / mean))
+            });
+        assert!(
+            lo >= 0.78 && hi <= 1.35,
+            "n = {n}: edges {lo:.3}-{hi:.3} x the mean"
+        );
+    }
 }
