@@ -20,10 +20,14 @@
 //! curves the contour reads ~0.4 % long (linear interpolation of a
 //! box-filtered edge wiggles), so a perfect circle gives roundness ~0.992.
 //!
+//! The grid, the rasteriser and the contour live in raster.rs, shared with
+//! the sections (section.rs) and the shape descriptors (morphometry.rs).
+//!
 //! A convex hull of the projected vertices is deliberately not used: it
 //! bridges over the concave wrinkles of a drying cell, overestimating `A`,
 //! underestimating `P` and so reporting a shrivelled cell as round.
 
+use super::raster::{Frame, Raster};
 use glam::DVec3;
 
 /// Viewing axis: the silhouette is the orthographic projection onto the plane normal to it.
@@ -38,11 +42,21 @@ impl Axis {
     /// In-plane coordinates with the viewing axis dropped. The cyclic choice
     /// (X: (y,z), Y: (z,x), Z: (x,y)) keeps (u, v, axis) right-handed.
     #[inline]
-    fn project(self, p: DVec3) -> (f64, f64) {
+    pub fn project(self, p: DVec3) -> (f64, f64) {
         match self {
             Axis::X => (p.y, p.z),
             Axis::Y => (p.z, p.x),
             Axis::Z => (p.x, p.y),
+        }
+    }
+
+    /// The coordinate along the axis (the one `project` drops).
+    #[inline]
+    pub fn depth(self, p: DVec3) -> f64 {
+        match self {
+            Axis::X => p.x,
+            Axis::Y => p.y,
+            Axis::Z => p.z,
         }
     }
 }
@@ -54,16 +68,6 @@ pub struct Outline {
     pub area: f64,
     pub perimeter: f64,
 }
-
-/// Empty pixels around the bounding box, so every contour closes inside the grid.
-const MARGIN: usize = 2;
-/// Supersamples per pixel side; `SS * SS` bits must fit the `u16` mask.
-const SS: usize = 4;
-const FULL: u16 = u16::MAX;
-/// Sample offsets inside a pixel: cell-centred, so no sample sits on a pixel border.
-const OFFSETS: [f64; SS] = [0.125, 0.375, 0.625, 0.875];
-/// Iso-level 0.5 expressed as a supersample count, so inside/outside is decided exactly.
-const ISO_COUNT: u32 = (SS * SS / 2) as u32;
 
 /// Area and perimeter of the orthographic silhouette of the mesh viewed along `axis`.
 ///
@@ -78,231 +82,51 @@ pub fn silhouette(
     axis: Axis,
     pixels_per_radius: usize,
 ) -> Outline {
-    const NONE: Outline = Outline {
-        area: 0.0,
-        perimeter: 0.0,
-    };
-    let vertex = |i: u32| axis.project(positions[i as usize]);
+    match silhouette_raster(positions, triangles, axis, pixels_per_radius) {
+        Some(r) => Outline {
+            area: r.area(),
+            perimeter: r.perimeter(),
+        },
+        None => Outline {
+            area: 0.0,
+            perimeter: 0.0,
+        },
+    }
+}
 
+/// The grid the silhouette along `axis` is drawn on: the bounding box of the projected vertices
+/// that `triangles` reference ([`Frame::fit`]); `None` for an empty, degenerate or non-finite box.
+pub fn projection_frame(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    axis: Axis,
+    pixels_per_radius: usize,
+) -> Option<Frame> {
     let (mut lo, mut hi) = (
         (f64::INFINITY, f64::INFINITY),
         (f64::NEG_INFINITY, f64::NEG_INFINITY),
     );
     for &i in triangles.iter().flatten() {
-        let (u, v) = vertex(i);
+        let (u, v) = axis.project(positions[i as usize]);
         lo = (lo.0.min(u), lo.1.min(v));
         hi = (hi.0.max(u), hi.1.max(v));
     }
-    let extent = (hi.0 - lo.0).max(hi.1 - lo.1);
-    // Also rejects the empty mesh (extent = -inf) and non-finite input.
-    if !(extent > 0.0 && extent.is_finite()) {
-        return NONE;
-    }
+    Frame::fit(lo, hi, pixels_per_radius)
+}
 
-    let h = 0.5 * extent / pixels_per_radius.max(1) as f64;
-    // +1 absorbs rounding in the ceil so the far margin is never short.
-    let nx = ((hi.0 - lo.0) / h).ceil() as usize + 2 * MARGIN + 1;
-    let ny = ((hi.1 - lo.1) / h).ceil() as usize + 2 * MARGIN + 1;
-    let origin = (lo.0 - MARGIN as f64 * h, lo.1 - MARGIN as f64 * h);
-    let to_grid = |i: u32| {
-        let (u, v) = vertex(i);
-        ((u - origin.0) / h, (v - origin.1) / h)
-    };
-
-    let mut mask = vec![0u16; nx * ny];
+/// The silhouette as a region: the union of the projected triangles on [`projection_frame`].
+pub fn silhouette_raster(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    axis: Axis,
+    pixels_per_radius: usize,
+) -> Option<Raster> {
+    let frame = projection_frame(positions, triangles, axis, pixels_per_radius)?;
+    let mut raster = Raster::new(frame);
     for tri in triangles {
-        rasterise(&mut mask, nx, ny, tri.map(to_grid));
+        raster.fill_triangle(tri.map(|i| axis.project(positions[i as usize])));
     }
-
-    let samples: u64 = mask.iter().map(|m| u64::from(m.count_ones())).sum();
-    Outline {
-        area: samples as f64 / (SS * SS) as f64 * h * h,
-        perimeter: contour_length(&mask, nx, ny) * h,
-    }
-}
-
-/// One edge of a triangle as a half-plane test.
-struct Edge {
-    ax: f64,
-    ay: f64,
-    dx: f64,
-    dy: f64,
-    /// +1 or -1: which side of the edge holds the triangle.
-    sign: f64,
-}
-
-impl Edge {
-    /// Half-plane bounded by p-q containing `opposite`; `None` if degenerate.
-    fn new(p: (f64, f64), q: (f64, f64), opposite: (f64, f64)) -> Option<Edge> {
-        // Endpoints in a canonical (lexicographic) order: an edge shared by two
-        // triangles, whatever their orientation or vertex duplication, then
-        // evaluates to bitwise the same value in both, so with the inclusive
-        // tie rule below no sample on it is lost (no cracks), and reversing a
-        // triangle cannot change a single bit.
-        let (a, b) = if p.0 < q.0 || (p.0 == q.0 && p.1 <= q.1) {
-            (p, q)
-        } else {
-            (q, p)
-        };
-        let mut edge = Edge {
-            ax: a.0,
-            ay: a.1,
-            dx: b.0 - a.0,
-            dy: b.1 - a.1,
-            sign: 1.0,
-        };
-        let side = edge.eval(opposite.0, opposite.1);
-        if side == 0.0 || side.is_nan() {
-            return None;
-        }
-        edge.sign = side.signum();
-        Some(edge)
-    }
-
-    #[inline]
-    fn eval(&self, x: f64, y: f64) -> f64 {
-        self.dx * (y - self.ay) - self.dy * (x - self.ax)
-    }
-
-    /// Signed so that the triangle's side is positive.
-    #[inline]
-    fn side(&self, x: f64, y: f64) -> f64 {
-        self.sign * self.eval(x, y)
-    }
-
-    /// Inclusive: a sample exactly on the edge belongs to the triangle.
-    #[inline]
-    fn contains(&self, x: f64, y: f64) -> bool {
-        self.side(x, y) >= 0.0
-    }
-}
-
-/// OR the supersamples covered by one triangle (in grid coordinates) into the mask.
-fn rasterise(mask: &mut [u16], nx: usize, ny: usize, [p0, p1, p2]: [(f64, f64); 3]) {
-    let (Some(e0), Some(e1), Some(e2)) = (
-        Edge::new(p0, p1, p2),
-        Edge::new(p1, p2, p0),
-        Edge::new(p2, p0, p1),
-    ) else {
-        return; // zero projected area: casts no shadow
-    };
-
-    // Only the pixels of the triangle's bounding box; the margin keeps these in range.
-    let pixel_range = |a: f64, b: f64, c: f64, n: usize| {
-        let lo = a.min(b).min(c).floor().max(0.0) as usize;
-        let hi = (a.max(b).max(c).floor().max(0.0) as usize).min(n - 1);
-        lo..=hi
-    };
-    let xs = pixel_range(p0.0, p1.0, p2.0, nx);
-    for j in pixel_range(p0.1, p1.1, p2.1, ny) {
-        let row = &mut mask[j * nx..(j + 1) * nx];
-        for i in xs.clone() {
-            let m = row[i];
-            if m == FULL {
-                continue; // already fully shadowed by another triangle
-            }
-            // Classify the whole pixel from its corners first (an affine edge
-            // function is extremal there), so only pixels crossed by an edge pay
-            // for the 16 sample tests; this halves the cost of the bounding-box loop.
-            let (x0, y0) = (i as f64, j as f64);
-            let (x1, y1) = (x0 + 1.0, y0 + 1.0);
-            let mut outside = false;
-            let mut inside = true;
-            for e in [&e0, &e1, &e2] {
-                let c = [
-                    e.side(x0, y0),
-                    e.side(x1, y0),
-                    e.side(x0, y1),
-                    e.side(x1, y1),
-                ];
-                outside |= c.iter().all(|&v| v < 0.0);
-                inside &= c.iter().all(|&v| v >= 0.0);
-            }
-            if outside {
-                continue;
-            }
-            if inside {
-                row[i] = FULL;
-                continue;
-            }
-            // Branchless (non-short-circuit `&`) so the sample loop vectorises.
-            let mut bits = 0u16;
-            for (t, oy) in OFFSETS.iter().enumerate() {
-                let y = y0 + oy;
-                for (s, ox) in OFFSETS.iter().enumerate() {
-                    let x = x0 + ox;
-                    let hit = e0.contains(x, y) & e1.contains(x, y) & e2.contains(x, y);
-                    bits |= u16::from(hit) << (t * SS + s);
-                }
-            }
-            row[i] = m | bits;
-        }
-    }
-}
-
-/// Length (in pixels) of the marching-squares contour at coverage 0.5.
-///
-/// Cells join four neighbouring pixel centres; corners are numbered
-/// counter-clockwise from (i, j), and edge k joins corner k to corner k+1.
-fn contour_length(mask: &[u16], nx: usize, ny: usize) -> f64 {
-    const CORNER: [(f64, f64); 4] = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)];
-    let mut length = 0.0;
-    for j in 0..ny - 1 {
-        for i in 0..nx - 1 {
-            let m = [
-                mask[j * nx + i],
-                mask[j * nx + i + 1],
-                mask[(j + 1) * nx + i + 1],
-                mask[(j + 1) * nx + i],
-            ];
-            // Fast path for the vast majority of cells: uniform, no contour.
-            if m.iter().all(|&x| x == 0) || m.iter().all(|&x| x == FULL) {
-                continue;
-            }
-            let count = m.map(u16::count_ones);
-            let inside = count.map(|c| c >= ISO_COUNT);
-            if inside.iter().all(|&b| b == inside[0]) {
-                continue;
-            }
-
-            let value = count.map(|c| f64::from(c) / (SS * SS) as f64);
-            let mut point = [None; 4];
-            for k in 0..4 {
-                let l = (k + 1) % 4;
-                if inside[k] != inside[l] {
-                    let t = (0.5 - value[k]) / (value[l] - value[k]);
-                    let (a, b) = (CORNER[k], CORNER[l]);
-                    point[k] = Some((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)));
-                }
-            }
-            let seg = |a: Option<(f64, f64)>, b: Option<(f64, f64)>| match (a, b) {
-                (Some(a), Some(b)) => (b.0 - a.0).hypot(b.1 - a.1),
-                _ => 0.0,
-            };
-
-            match point {
-                // Saddle (cases 5 and 10): diagonal corners agree. The cell-centre
-                // average decides; cut off the two corners that disagree with it.
-                [Some(_), Some(_), Some(_), Some(_)] => {
-                    let centre_inside = value.iter().sum::<f64>() * 0.25 >= 0.5;
-                    if inside[0] != centre_inside {
-                        // corner 0 lies between edges 3 and 0, corner 2 between 1 and 2
-                        length += seg(point[3], point[0]) + seg(point[1], point[2]);
-                    } else {
-                        length += seg(point[0], point[1]) + seg(point[2], point[3]);
-                    }
-                }
-                // Otherwise exactly two edges are crossed: one segment.
-                _ => {
-                    let mut it = point.into_iter().flatten();
-                    if let (Some(a), Some(b)) = (it.next(), it.next()) {
-                        length += seg(Some(a), Some(b));
-                    }
-                }
-            }
-        }
-    }
-    length
+    Some(raster)
 }
 
 #[cfg(test)]
@@ -442,24 +266,6 @@ mod tests {
         // The convex hull would give area 3.5 and perimeter 4 + 2 sqrt 2 = 6.83.
         assert!(rel(out.area, 3.0) < 2e-3, "{out:?}");
         assert!(rel(out.perimeter, 8.0) < 1e-2, "{out:?}");
-    }
-
-    #[test]
-    fn saddle_decided_by_cell_centre() {
-        // One cell between four pixel centres; mask order is (0,0), (1,0), (0,1), (1,1).
-        let bits = |n: u32| ((1u32 << n) - 1) as u16;
-        let s2 = std::f64::consts::SQRT_2;
-        // Diagonal 1, 12/16 with 0 elsewhere: centre 0.4375 is outside, so the two
-        // inside corners are cut off: (1/2 + 1/3) sqrt 2 (the other pairing gives 5/3).
-        let low = contour_length(&[FULL, 0, 0, bits(12)], 2, 2);
-        assert!((low - 5.0 / 6.0 * s2).abs() < 1e-12, "{low}");
-        // Diagonal 1, 1 with 4/16 elsewhere: centre 0.625 is inside, so the two
-        // outside corners are cut off: 2 sqrt 2 / 3 (the other pairing gives 4 sqrt 2 / 3).
-        let high = contour_length(&[FULL, bits(4), bits(4), FULL], 2, 2);
-        assert!((high - 2.0 / 3.0 * s2).abs() < 1e-12, "{high}");
-        // The mirror-image saddle (the other diagonal inside) behaves the same.
-        let mirror = contour_length(&[0, FULL, bits(12), 0], 2, 2);
-        assert!((mirror - 5.0 / 6.0 * s2).abs() < 1e-12, "{mirror}");
     }
 
     #[test]
