@@ -4,6 +4,7 @@
 
 pub mod hoop;
 pub mod raster;
+pub mod section;
 pub mod silhouette;
 pub mod wrinkling;
 
