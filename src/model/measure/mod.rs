@@ -3,6 +3,7 @@
 //! silhouette's area and perimeter with D and R (silhouette.rs).
 
 pub mod hoop;
+pub mod morphometry;
 pub mod raster;
 pub mod section;
 pub mod silhouette;
