@@ -15,6 +15,7 @@ mod inflation;
 mod manifest;
 mod manifest_errors;
 mod monitors;
+mod morphometry;
 mod pectin;
 mod report_plots;
 mod run_flags;
