@@ -22,7 +22,7 @@
 
 use cellsph::model::geometry::Mesh;
 use cellsph::model::measure::morphometry::{
-    Descriptors, Outline, describe, measure, outline_raster,
+    Descriptors, Outline, describe, measure, measure_all, outline_raster,
 };
 use cellsph::model::measure::raster::{Frame, Raster, SS};
 use cellsph::model::measure::section::section;
@@ -519,6 +519,31 @@ fn measure_is_bit_reproducible_and_names_its_outlines() {
         assert_eq!(bits(&d), bits(&again), "{o:?}");
         assert_eq!(d, measure(&x, &reordered, c, o, PPR), "{o:?}");
     }
+    // measure_all: the six, in Outline::ALL order
+    let all = measure_all(&x, &t, c, PPR);
+    for (k, (o, d)) in all.iter().enumerate() {
+        assert_eq!((*o, *d), (Outline::ALL[k], measure(&x, &t, c, *o, PPR)));
+    }
+    // ratio_to: field by field; the fresh state over itself is all ones, a zero field reads 0
+    let (d, fresh) = (all[5].1, all[3].1);
+    let q = d.ratio_to(&fresh);
+    assert_eq!(
+        (q.area, q.feret, q.roundness),
+        (
+            d.area / fresh.area,
+            d.feret / fresh.feret,
+            d.roundness / fresh.roundness
+        )
+    );
+    let one = serde_json::to_value(fresh.ratio_to(&fresh)).unwrap();
+    assert!(
+        one.as_object()
+            .unwrap()
+            .values()
+            .all(|v| v.as_f64() == Some(1.0)),
+        "{one}"
+    );
+    assert_eq!(d.ratio_to(&Descriptors::default()), Descriptors::default());
     // An empty mesh, and a plane that misses the wall, measure zero.
     assert_eq!(
         measure(&x, &[], c, Outline::Section(Axis::Z), PPR),

@@ -53,6 +53,11 @@
 //!
 //! An empty region (a plane that misses the wall, a degenerate mesh) gives all zeros; a ratio
 //! whose denominator is zero reads 0 (as ImageJ's Circ. does for P = 0).
+//!
+//! API: [`measure`] one outline of a cell; [`measure_all`] its six ([`Outline::ALL`]: the
+//! projections along x, y, z, then the sections normal to x, y, z); [`Descriptors::ratio_to`]
+//! each field over the fresh state's (for X/X0-style ratios); [`outline_raster`] and
+//! [`describe`] the region and its measurement separately.
 
 use super::raster::{Raster, SS};
 use super::section::section_raster;
@@ -137,6 +142,43 @@ pub fn measure(
 ) -> Descriptors {
     outline_raster(positions, triangles, centroid, outline, pixels_per_radius)
         .map_or_else(Descriptors::default, |r| describe(&r))
+}
+
+/// The six outlines of one cell ([`Outline::ALL`] order), each as [`measure`] gives it.
+pub fn measure_all(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    centroid: DVec3,
+    pixels_per_radius: usize,
+) -> [(Outline, Descriptors); 6] {
+    Outline::ALL.map(|o| {
+        (
+            o,
+            measure(positions, triangles, centroid, o, pixels_per_radius),
+        )
+    })
+}
+
+impl Descriptors {
+    /// Every field divided by the same field of `fresh` (0 where that is 0): the ratios to the
+    /// cell's fresh state, e.g. Round/Round0.
+    pub fn ratio_to(&self, fresh: &Descriptors) -> Descriptors {
+        let r = |a: f64, b: f64| if b != 0.0 { a / b } else { 0.0 };
+        Descriptors {
+            area: r(self.area, fresh.area),
+            perimeter: r(self.perimeter, fresh.perimeter),
+            equivalent_diameter: r(self.equivalent_diameter, fresh.equivalent_diameter),
+            feret: r(self.feret, fresh.feret),
+            min_feret: r(self.min_feret, fresh.min_feret),
+            major: r(self.major, fresh.major),
+            minor: r(self.minor, fresh.minor),
+            aspect_ratio: r(self.aspect_ratio, fresh.aspect_ratio),
+            circularity: r(self.circularity, fresh.circularity),
+            roundness: r(self.roundness, fresh.roundness),
+            solidity: r(self.solidity, fresh.solidity),
+            compactness: r(self.compactness, fresh.compactness),
+        }
+    }
 }
 
 /// The region `measure` measures; `None` for an empty or degenerate mesh.
