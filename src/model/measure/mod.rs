@@ -3,6 +3,9 @@
 //! silhouette's area and perimeter with D and R (silhouette.rs).
 
 pub mod hoop;
+pub mod morphometry;
+pub mod raster;
+pub mod section;
 pub mod silhouette;
 pub mod wrinkling;
 
