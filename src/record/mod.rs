@@ -2,12 +2,14 @@
 //! provenance, and atomic publication: a file appears under its final name only when complete,
 //! and a run's folder holds its records only once all of them are complete (`publish_dir`).
 
+pub mod frames;
 pub mod provenance;
 pub mod rows;
 pub mod run_json;
 pub mod schemas;
 pub mod status;
 pub mod table;
+pub mod vtk;
 
 pub use run_json::{RunRecord, Running, Summary};
 pub use status::{RunState, RunStatus};
