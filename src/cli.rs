@@ -31,6 +31,8 @@ pub enum Verb {
     Simulate(SimulateArgs),
     /// SQL over an experiment's outputs (tables plan, runs, series, states, frames).
     Query(QueryArgs),
+    /// Write every run's frames as a ParaView time series (VTK PolyData files and a .pvd).
+    Export(ExportArgs),
     /// Rebuild reports/<experiment>/ (README.md and SVG plots) from the outputs and data/.
     Report(ReportArgs),
     /// Submit the runs that are not done to Slurm as job arrays, then a report job after them.
@@ -108,6 +110,31 @@ pub struct QueryArgs {
     pub output: Option<PathBuf>,
     #[command(flatten)]
     pub out: OutDir,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// An experiment's output folder (runs/<name>) or its manifest.
+    pub path: PathBuf,
+    /// Write VTK XML files for ParaView: per run, a PolyData file per frame (the wall's
+    /// triangles, the fluid's points, their fields) and frames.pvd with the simulated times
+    /// (the one format there is; required).
+    #[arg(long, required = true)]
+    pub vtk: bool,
+    /// Export only these runs (run ids, 16 hex digits) [default: every run with a run.json].
+    #[arg(long = "run", value_name = "ID", num_args = 1..)]
+    pub runs: Vec<String>,
+    /// Folder the files are written under, one folder per run (nothing is written outside it)
+    /// [default: PATH/vtk, PATH the experiment's folder].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// With a manifest as PATH: the folder its experiment was recorded under (the --out of
+    /// `harness run`).
+    #[arg(long, default_value = "runs")]
+    pub records: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args, Debug)]

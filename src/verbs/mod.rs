@@ -5,6 +5,7 @@
 
 mod bench;
 mod expand;
+mod export;
 mod query;
 mod reference;
 mod report;
@@ -82,6 +83,7 @@ pub fn dispatch(verb: Verb) -> Result<(), Error> {
         Verb::Status(a) => status::status(a),
         Verb::Simulate(a) => simulate::simulate(a),
         Verb::Query(a) => query::query(a),
+        Verb::Export(a) => export::export(a),
         Verb::Report(a) => report::report(a),
         Verb::Submit(a) => submit::submit(a),
         Verb::SlurmTask(a) => submit::slurm_task(a),
