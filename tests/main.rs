@@ -9,6 +9,7 @@ mod dam_break;
 mod drying;
 mod exit_status;
 mod experiments;
+mod export_vtk;
 mod forces;
 mod harness;
 mod inflation;
