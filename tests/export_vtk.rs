@@ -443,3 +443,49 @@ fn export_refuses_bad_input_with_status_2_names_the_file_and_writes_nothing() {
     assert_exit(&o, 0, "export of the good copy");
     assert!(bad.join("vtk").join(good_id).join("frames.pvd").exists());
 }
+
+/// An export killed (SIGKILL) with a run's files written but its frames.pvd not yet renamed into
+/// place leaves no run folder under --out, only its hidden staging folder; the next export
+/// clears that and writes the run whole.
+#[test]
+fn a_killed_export_leaves_no_run_folder_and_the_next_clears_its_staging() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let m = tiny(dir.path(), "[recording]\nframes = [\"start\", \"end\"]\n");
+    let out = dir.path().join("runs");
+    assert_exit(&run(&m, &out, &[]), 0, "the tiny cell");
+    let exp = plan(&m);
+    let exp_dir = out.join(&exp.name);
+    let vtk = dir.path().join("vtk");
+    let id = exp.runs[0].id.as_str();
+    let o = harness()
+        .args(["export", "--vtk", "--out"])
+        .arg(&vtk)
+        .arg(&exp_dir)
+        .env(cellsph::record::KILL_AT, "write:frames.pvd")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.signal(), Some(9), "{}", stderr(&o));
+    let left: Vec<String> = std::fs::read_dir(&vtk)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left.len(), 1, "{left:?}");
+    assert!(
+        left[0].starts_with(&format!(".{id}.")) && left[0].ends_with(".partial"),
+        "{left:?}"
+    );
+    assert!(!vtk.join(id).exists());
+    let o = export(&[&exp_dir, &"--vtk", &"--out", &vtk]);
+    assert_exit(&o, 0, "the export after the kill");
+    let left: Vec<String> = std::fs::read_dir(&vtk)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, vec![id.to_string()]);
+    check_export(
+        &cellsph::record::run_dir(&out, &exp.name, id),
+        &vtk.join(id),
+        1,
+    );
+}
