@@ -183,6 +183,29 @@ impl<F: FnMut(&Sample, &System) -> bool> Observer for F {
     }
 }
 
+/// A dryness state's water transfer: Protocol A drains each cell to `x_target` of its fresh mass
+/// with the flux off; Protocol B lets the flux law run against the osmotic pressure `turgor`.
+fn set_state_flux(
+    sys: &mut System,
+    protocol: DryingProtocol,
+    fresh: &[f64],
+    x_target: f64,
+    turgor: f64,
+) {
+    for (c, f) in sys.flux.iter_mut().enumerate() {
+        match protocol {
+            DryingProtocol::PrescribedMass => {
+                f.on = false;
+                f.drain_to = Some(fresh[c] * x_target);
+            }
+            DryingProtocol::Osmotic => {
+                f.on = true;
+                f.osmotic = turgor;
+            }
+        }
+    }
+}
+
 /// Inflates, then dries through every state. `observe` sees every sample (with its state index)
 /// and may stop the run, and sees every state as it is measured.
 pub fn run(
@@ -239,18 +262,7 @@ pub fn run(
     for (k, &x_target) in dry.states.iter().enumerate() {
         let index = k + 1;
         let turgor = dry.turgor0 * x_target;
-        for (c, f) in sys.flux.iter_mut().enumerate() {
-            match dry.protocol {
-                DryingProtocol::PrescribedMass => {
-                    f.on = false;
-                    f.drain_to = Some(fresh[c] * x_target);
-                }
-                DryingProtocol::Osmotic => {
-                    f.on = true;
-                    f.osmotic = turgor;
-                }
-            }
-        }
+        set_state_flux(sys, dry.protocol, &fresh, x_target, turgor);
         let osmotic = dry.protocol == DryingProtocol::Osmotic;
         let mut tests: Vec<SteadyTest> = (0..n_cells)
             .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
