@@ -29,7 +29,7 @@ pub enum Verb {
     Status(ExpandArgs),
     /// Inflate one cell to turgor from flags (a one-run experiment) and report its MCE and state.
     Simulate(SimulateArgs),
-    /// SQL over an experiment's outputs (tables plan, runs, series, states, frames).
+    /// SQL over an experiment's outputs (tables plan, runs, series, states, shapes, frames).
     Query(QueryArgs),
     /// Write every run's frames as a ParaView time series (VTK PolyData files and a .pvd).
     Export(ExportArgs),

@@ -119,3 +119,64 @@ fn fresh_mass_initial_reckons_x_against_the_table_1_mass() {
     );
     assert!((dry.x_over_x0 - 0.9).abs() < 1e-9, "X/X0 {}", dry.x_over_x0);
 }
+
+#[test]
+fn each_state_measures_every_outline_and_a_section_lies_inside_its_shadow() {
+    use cellsph::model::measure::morphometry::Outline;
+    use cellsph::runner::execute::shape_rows;
+    let p = small_drying_params(&[0.6]);
+    let r = single::run(&p, Scene::Pair, Protocol::Drying, 1, &mut |_, _| true).expect("valid");
+    assert_eq!(r.status().name(), "done", "{:?}", r.reason());
+    for st in &r.states {
+        for c in &st.cells {
+            let d = &c.morphometry;
+            // the projections are the silhouettes states.parquet averages: the same A
+            let mean = d[0].area / 3.0 + d[1].area / 3.0 + d[2].area / 3.0;
+            assert!(
+                (mean / c.shape.area - 1.0).abs() < 1e-12,
+                "state {} cell {}: {mean} against {}",
+                st.index,
+                c.cell,
+                c.shape.area
+            );
+            // a plane's cut of a body lies inside the body's shadow on that plane (to the
+            // raster's edge pixels), and through the centroid it is most of it
+            for axis in 0..3 {
+                let (proj, sect) = (&d[axis], &d[axis + 3]);
+                assert!(
+                    sect.area <= proj.area * 1.01 && sect.area > 0.5 * proj.area,
+                    "state {} cell {} axis {axis}: section {} against projection {}",
+                    st.index,
+                    c.cell,
+                    sect.area,
+                    proj.area
+                );
+                assert!(sect.feret <= proj.feret * 1.01);
+            }
+        }
+    }
+    // the rows: 6 outlines x (2 cells + their mean) per state; the fresh state's ratios are 1,
+    // and the drained state's sections are smaller than the fresh ones
+    let rows = shape_rows("r", &r.states);
+    assert_eq!(rows.len(), r.states.len() * Outline::ALL.len() * 3);
+    for row in &rows {
+        if row.state == 0 {
+            for v in [
+                row.area_ratio,
+                row.feret_ratio,
+                row.roundness_ratio,
+                row.solidity_ratio,
+            ] {
+                assert_eq!(v, 1.0, "{} {:?}", row.outline, row.cell);
+            }
+        } else if row.outline.starts_with("section") {
+            assert!(
+                row.area_ratio < 1.0,
+                "{} {:?}: {}",
+                row.outline,
+                row.cell,
+                row.area_ratio
+            );
+        }
+    }
+}

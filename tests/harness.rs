@@ -2,7 +2,7 @@
 //! leaves no partial file behind, an unstable run does not stop the grid, and the Parquet files
 //! read back with the documented schema.
 
-use cellsph::record::schemas::{FRAMES, SERIES, STATES};
+use cellsph::record::schemas::{FRAMES, SERIES, SHAPES, STATES};
 use cellsph::record::table::{ColumnDoc, Kind};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::{Path, PathBuf};
@@ -150,6 +150,8 @@ fn a_grid_runs_records_and_a_second_run_simulates_nothing() {
         let n_series = assert_schema(&r.join("series.parquet"), SERIES);
         assert!(n_series > 10);
         assert_eq!(assert_schema(&r.join("states.parquet"), STATES), 1);
+        // the fresh state's six outlines (three projections, three sections)
+        assert_eq!(assert_schema(&r.join("shapes.parquet"), SHAPES), 6);
         let frames = assert_schema(&r.join("frames.parquet"), FRAMES);
         assert_eq!(frames, 2 * (200 + 250), "two frames of every particle");
         let (schema, _, _) = read_parquet(&r.join("frames.parquet"));
@@ -217,6 +219,7 @@ fn an_unstable_run_does_not_stop_the_grid_and_leaves_finite_records() {
                 "the series up to the blow-up is kept"
             );
             assert_eq!(assert_schema(&r.join("states.parquet"), STATES), 0);
+            assert_eq!(assert_schema(&r.join("shapes.parquet"), SHAPES), 0);
         }
     }
     statuses.sort();
@@ -407,7 +410,7 @@ fn results_do_not_depend_on_the_threads_or_the_jobs() {
         assert_eq!(other.len(), base.len(), "{flags:?}");
         for (a, b) in base.iter().zip(&other) {
             assert_eq!(a.file_name(), b.file_name(), "the same run ids");
-            for f in ["series.parquet", "frames.parquet"] {
+            for f in ["series.parquet", "frames.parquet", "shapes.parquet"] {
                 assert!(
                     std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
                     "{flags:?}: {f} of {} differs byte for byte",
@@ -450,6 +453,7 @@ fn a_run_killed_at_each_stage_of_publication_leaves_running_json_or_all_records_
         "written:frames.parquet",
         "write:series.parquet",
         "written:states.parquet",
+        "written:shapes.parquet",
         "write:run.json",
         "written:run.json",
         "swapped",
@@ -458,6 +462,7 @@ fn a_run_killed_at_each_stage_of_publication_leaves_running_json_or_all_records_
         "frames.parquet",
         "run.json",
         "series.parquet",
+        "shapes.parquet",
         "states.parquet",
     ];
     for stage in stages {
@@ -671,6 +676,7 @@ fn a_run_over_its_budget_ends_budget_exceeded_and_keeps_what_it_measured() {
         assert!(s["unstable_t_s"].as_f64().unwrap() > 0.0);
         assert!(assert_schema(&r.join("series.parquet"), SERIES) > 0);
         let states = assert_schema(&r.join("states.parquet"), STATES);
+        assert_eq!(assert_schema(&r.join("shapes.parquet"), SHAPES), 6 * states);
         assert_eq!(
             states,
             if label == "case=drying" { 1 } else { 0 },

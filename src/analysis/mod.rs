@@ -6,7 +6,7 @@ pub mod reference;
 pub mod tables;
 
 use crate::record::run_json::LimitsRecord;
-use crate::record::schemas::{FRAMES, SERIES, STATES};
+use crate::record::schemas::{FRAMES, SERIES, SHAPES, STATES};
 use crate::record::table::{ColumnDoc, Kind};
 use crate::record::{self, RunRecord, Summary};
 use polars::prelude::*;
@@ -19,6 +19,7 @@ pub struct Outputs {
     pub runs: LazyFrame,
     pub series: LazyFrame,
     pub states: LazyFrame,
+    pub shapes: LazyFrame,
     pub frames: LazyFrame,
 }
 
@@ -216,6 +217,7 @@ impl Outputs {
             runs,
             series: current(scan_runs_file(dir, "series.parquet", SERIES)?),
             states: current(scan_runs_file(dir, "states.parquet", STATES)?),
+            shapes: current(scan_runs_file(dir, "shapes.parquet", SHAPES)?),
             frames: current(scan_runs_file(dir, "frames.parquet", FRAMES)?),
         })
     }
@@ -227,6 +229,7 @@ impl Outputs {
         ctx.register("runs", self.runs.clone());
         ctx.register("series", self.series.clone());
         ctx.register("states", self.states.clone());
+        ctx.register("shapes", self.shapes.clone());
         ctx.register("frames", self.frames.clone());
         ctx
     }

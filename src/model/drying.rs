@@ -17,11 +17,13 @@
 //! passes), tested once the drain has ended and `state-min-time` has passed.
 
 use crate::model::inflation::{self, InflationConfig, Outcome, Phase, Sample, Status, Summary};
+use crate::model::measure::morphometry::{self, Descriptors};
 use crate::model::measure::{self, Shape, wrinkling::Wrinkling};
 use crate::model::params::{DryingProtocol, FreshMass};
 use crate::model::steady::{SteadyTest, WindowSample};
 use crate::model::system::System;
 use crate::model::watch::Watch;
+use glam::DVec3;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -49,6 +51,10 @@ pub struct CellState {
     pub x_over_x0: f64,
     pub summary: Summary,
     pub shape: Shape,
+    /// ImageJ's descriptors of the six outlines, in `morphometry::Outline::ALL` order
+    /// (docs/model.md 3.1.1); `shapes.parquet`, not run.json.
+    #[serde(skip)]
+    pub morphometry: [Descriptors; 6],
     pub wrinkling: Wrinkling,
     /// Window minimum of the fluid/wall volume ratio, the neighbour count and the nearest
     /// fluid-fluid distance [m].
@@ -120,6 +126,12 @@ fn measure_state(
                 cell: c,
                 x_over_x0: summary.fluid_mass_kg / fresh[c],
                 shape: measure::shape(&s.wall.x, tris, cfg.silhouette_pixels),
+                morphometry: {
+                    let wall = &s.wall.x[range.clone()];
+                    let centroid = wall.iter().sum::<DVec3>() / wall.len() as f64;
+                    morphometry::measure_all(&s.wall.x, tris, centroid, cfg.silhouette_pixels)
+                        .map(|(_, d)| d)
+                },
                 wrinkling: measure::wrinkling::wrinkling(
                     &s.wall.x, range, tris, &dihedrals, &phi0, &bonds,
                 ),

@@ -1,6 +1,7 @@
 //! Typed rows of the tables whose rows the runner builds from measurements: one struct per
 //! table, its fields the schema's columns (a test holds the two equal, name for name, in order).
 
+use crate::model::measure::morphometry::Descriptors;
 use serde::Serialize;
 
 /// One row of `states.parquet` (schemas::STATES): a cell in a dryness state, or with `cell`
@@ -41,6 +42,134 @@ pub struct StateRow {
     pub time_to_steady_s: Option<f64>,
     pub t_s: f64,
     pub wall_seconds: f64,
+}
+
+/// One row of `shapes.parquet` (schemas::SHAPES): one outline of a cell in a state, or with
+/// `cell` null the aggregate's mean over its cells. Every descriptor and its ratio to the fresh
+/// state, in the order of `morphometry::Descriptors`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ShapeRow {
+    pub run_id: String,
+    pub state: u64,
+    pub x_over_x0_target: f64,
+    pub x_over_x0: Option<f64>,
+    pub cell: Option<u64>,
+    pub outline: &'static str,
+    pub area_m2: f64,
+    pub perimeter_m: f64,
+    pub equivalent_diameter_m: f64,
+    pub feret_m: f64,
+    pub min_feret_m: f64,
+    pub major_m: f64,
+    pub minor_m: f64,
+    pub aspect_ratio: f64,
+    pub circularity: f64,
+    pub roundness: f64,
+    pub solidity: f64,
+    pub compactness: f64,
+    pub area_ratio: f64,
+    pub perimeter_ratio: f64,
+    pub equivalent_diameter_ratio: f64,
+    pub feret_ratio: f64,
+    pub min_feret_ratio: f64,
+    pub major_ratio: f64,
+    pub minor_ratio: f64,
+    pub aspect_ratio_ratio: f64,
+    pub circularity_ratio: f64,
+    pub roundness_ratio: f64,
+    pub solidity_ratio: f64,
+    pub compactness_ratio: f64,
+}
+
+impl ShapeRow {
+    /// The row of descriptors `d` whose fresh-state values are `d0`.
+    pub fn new(id: ShapeId, d: &Descriptors, d0: &Descriptors) -> ShapeRow {
+        let r = d.ratio_to(d0);
+        ShapeRow {
+            run_id: id.run_id.to_string(),
+            state: id.state,
+            x_over_x0_target: id.x_over_x0_target,
+            x_over_x0: id.x_over_x0,
+            cell: id.cell,
+            outline: id.outline,
+            area_m2: d.area,
+            perimeter_m: d.perimeter,
+            equivalent_diameter_m: d.equivalent_diameter,
+            feret_m: d.feret,
+            min_feret_m: d.min_feret,
+            major_m: d.major,
+            minor_m: d.minor,
+            aspect_ratio: d.aspect_ratio,
+            circularity: d.circularity,
+            roundness: d.roundness,
+            solidity: d.solidity,
+            compactness: d.compactness,
+            area_ratio: r.area,
+            perimeter_ratio: r.perimeter,
+            equivalent_diameter_ratio: r.equivalent_diameter,
+            feret_ratio: r.feret,
+            min_feret_ratio: r.min_feret,
+            major_ratio: r.major,
+            minor_ratio: r.minor,
+            aspect_ratio_ratio: r.aspect_ratio,
+            circularity_ratio: r.circularity,
+            roundness_ratio: r.roundness,
+            solidity_ratio: r.solidity,
+            compactness_ratio: r.compactness,
+        }
+    }
+
+    /// The aggregate's row over its cells' rows of one state and outline: every number the
+    /// mean in cell order (a ratio too: the mean of the cells' ratios), `cell` null.
+    pub fn mean_of(cells: &[ShapeRow]) -> ShapeRow {
+        let n = cells.len() as f64;
+        let mean = |f: fn(&ShapeRow) -> f64| cells.iter().map(f).sum::<f64>() / n;
+        let x: Option<Vec<f64>> = cells.iter().map(|r| r.x_over_x0).collect();
+        let first = &cells[0];
+        ShapeRow {
+            run_id: first.run_id.clone(),
+            state: first.state,
+            x_over_x0_target: first.x_over_x0_target,
+            x_over_x0: x.map(|x| x.iter().sum::<f64>() / n),
+            cell: None,
+            outline: first.outline,
+            area_m2: mean(|r| r.area_m2),
+            perimeter_m: mean(|r| r.perimeter_m),
+            equivalent_diameter_m: mean(|r| r.equivalent_diameter_m),
+            feret_m: mean(|r| r.feret_m),
+            min_feret_m: mean(|r| r.min_feret_m),
+            major_m: mean(|r| r.major_m),
+            minor_m: mean(|r| r.minor_m),
+            aspect_ratio: mean(|r| r.aspect_ratio),
+            circularity: mean(|r| r.circularity),
+            roundness: mean(|r| r.roundness),
+            solidity: mean(|r| r.solidity),
+            compactness: mean(|r| r.compactness),
+            area_ratio: mean(|r| r.area_ratio),
+            perimeter_ratio: mean(|r| r.perimeter_ratio),
+            equivalent_diameter_ratio: mean(|r| r.equivalent_diameter_ratio),
+            feret_ratio: mean(|r| r.feret_ratio),
+            min_feret_ratio: mean(|r| r.min_feret_ratio),
+            major_ratio: mean(|r| r.major_ratio),
+            minor_ratio: mean(|r| r.minor_ratio),
+            aspect_ratio_ratio: mean(|r| r.aspect_ratio_ratio),
+            circularity_ratio: mean(|r| r.circularity_ratio),
+            roundness_ratio: mean(|r| r.roundness_ratio),
+            solidity_ratio: mean(|r| r.solidity_ratio),
+            compactness_ratio: mean(|r| r.compactness_ratio),
+        }
+    }
+}
+
+/// What names a [`ShapeRow`]: the run, the state, the cell and the outline.
+#[derive(Clone, Copy, Debug)]
+pub struct ShapeId<'a> {
+    pub run_id: &'a str,
+    pub state: u64,
+    pub x_over_x0_target: f64,
+    pub x_over_x0: Option<f64>,
+    pub cell: Option<u64>,
+    pub outline: &'static str,
 }
 
 impl StateRow {
@@ -152,6 +281,33 @@ mod tests {
         names.sort();
         got.sort();
         assert_eq!(got, names);
+    }
+
+    #[test]
+    fn shape_rows_are_the_shapes_schema() {
+        let d = Descriptors {
+            area: 2.0,
+            ..Descriptors::default()
+        };
+        let id = ShapeId {
+            run_id: "r",
+            state: 0,
+            x_over_x0_target: 1.0,
+            x_over_x0: Some(1.0),
+            cell: Some(0),
+            outline: "section_z",
+        };
+        let mut names: Vec<String> = super::super::schemas::SHAPES
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
+        let mut got = keys(&ShapeRow::new(id, &d, &d));
+        names.sort();
+        got.sort();
+        assert_eq!(got, names);
+        // a ratio to a zero fresh value reads 0; to itself 1
+        let row = ShapeRow::new(id, &d, &d);
+        assert_eq!((row.area_ratio, row.feret_ratio), (1.0, 0.0));
     }
 
     #[test]

@@ -72,6 +72,42 @@ pub const STATES: &[ColumnDoc] = columns! {
     "wall_seconds" F64 "s" "wall-clock time of the run up to this state";
 };
 
+/// `shapes.parquet`: ImageJ's descriptors (docs/model.md 3.1.1) of every outline of every cell in
+/// every measured state; one row per (state, cell, outline), and for an aggregate a row per
+/// (state, outline) with `cell` null holding the mean over the cells.
+pub const SHAPES: &[ColumnDoc] = columns! {
+    "run_id" Str "-" "run id";
+    "state" U64 "-" "dryness state index (0 = fresh)";
+    "x_over_x0_target" F64 "-" "target moisture content X/X0 of the state";
+    "x_over_x0" F64 "-" "achieved X/X0 (as in states.parquet)";
+    "cell" U64 "-" "cell index (null: the aggregate's mean over its cells)";
+    "outline" Str "-" "projection_x, projection_y, projection_z (the silhouette along that axis) or section_x, section_y, section_z (the cut through the wall's centroid normal to that axis)";
+    "area_m2" F64 "m^2" "Area A";
+    "perimeter_m" F64 "m" "Perimeter P (marching-squares contour)";
+    "equivalent_diameter_m" F64 "m" "sqrt(4A/pi)";
+    "feret_m" F64 "m" "Feret: largest caliper width";
+    "min_feret_m" F64 "m" "MinFeret: smallest caliper width";
+    "major_m" F64 "m" "Major axis of the ellipse with the outline's second moments and area";
+    "minor_m" F64 "m" "Minor axis of that ellipse";
+    "aspect_ratio" F64 "-" "AR = Major / Minor";
+    "circularity" F64 "-" "Circ. = 4 pi A / P^2 (states.parquet's roundness, per outline)";
+    "roundness" F64 "-" "Round = 4 A / (pi Major^2) (ImageJ)";
+    "solidity" F64 "-" "Solidity = A / convex-hull area";
+    "compactness" F64 "-" "sqrt(4A/pi) / Major";
+    "area_ratio" F64 "-" "A over the same cell's and outline's fresh A (0 where that is 0)";
+    "perimeter_ratio" F64 "-" "P / P0";
+    "equivalent_diameter_ratio" F64 "-" "equivalent diameter over the fresh one";
+    "feret_ratio" F64 "-" "Feret / Feret0";
+    "min_feret_ratio" F64 "-" "MinFeret / MinFeret0";
+    "major_ratio" F64 "-" "Major / Major0";
+    "minor_ratio" F64 "-" "Minor / Minor0";
+    "aspect_ratio_ratio" F64 "-" "AR / AR0";
+    "circularity_ratio" F64 "-" "Circ. / Circ.0";
+    "roundness_ratio" F64 "-" "Round / Round0";
+    "solidity_ratio" F64 "-" "Solidity / Solidity0";
+    "compactness_ratio" F64 "-" "compactness over the fresh one";
+};
+
 /// `frames.parquet`: particle frames; the optional columns are present only when asked for.
 pub const FRAMES: &[ColumnDoc] = columns! {
     "run_id" Str "-" "run id";
@@ -159,6 +195,7 @@ pub fn reference_markdown() -> String {
     for (name, schema) in [
         ("series.parquet", SERIES),
         ("states.parquet", STATES),
+        ("shapes.parquet", SHAPES),
         ("frames.parquet", FRAMES),
         ("plan.parquet", PLAN),
     ] {

@@ -7,10 +7,11 @@
 use crate::manifest::{FrameField, FrameTime, RunSpec};
 use crate::model::drying::{CellState, Observer, StateOutcome};
 use crate::model::inflation::Sample;
+use crate::model::measure::morphometry::Outline;
 use crate::model::system::System;
-use crate::record::rows::StateRow;
+use crate::record::rows::{ShapeId, ShapeRow, StateRow};
 use crate::record::run_json::finite;
-use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, STATES};
+use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, SHAPES, STATES};
 use crate::record::table::{Table, Values};
 use crate::record::{self, RUNNING, RunRecord, RunStatus, Running, Summary, provenance};
 use crate::runner::single;
@@ -216,6 +217,40 @@ pub fn state_rows(run_id: &str, states: &[StateOutcome]) -> Vec<StateRow> {
     rows
 }
 
+/// The rows of `shapes.parquet`: per state and outline ([`Outline::ALL`] order), one per cell
+/// and (for an aggregate) one with `cell` null holding the mean over the cells. Ratios are to the
+/// same cell's and outline's fresh state.
+pub fn shape_rows(run_id: &str, states: &[StateOutcome]) -> Vec<ShapeRow> {
+    let Some(fresh) = states.first() else {
+        return Vec::new();
+    };
+    let mut rows = Vec::new();
+    for st in states {
+        for (k, outline) in Outline::ALL.iter().enumerate() {
+            let cells: Vec<ShapeRow> = st
+                .cells
+                .iter()
+                .zip(&fresh.cells)
+                .map(|(c, c0)| {
+                    let id = ShapeId {
+                        run_id,
+                        state: st.index as u64,
+                        x_over_x0_target: st.x_target,
+                        x_over_x0: finite(c.x_over_x0),
+                        cell: Some(c.cell as u64),
+                        outline: outline.name(),
+                    };
+                    ShapeRow::new(id, &c.morphometry[k], &c0.morphometry[k])
+                })
+                .collect();
+            let mean = (cells.len() > 1).then(|| ShapeRow::mean_of(&cells));
+            rows.extend(cells);
+            rows.extend(mean);
+        }
+    }
+    rows
+}
+
 /// The row of cell `c` in state `st` (`c0`: the same cell's fresh state).
 fn cell_row(run_id: &str, st: &StateOutcome, c: &CellState, c0: &CellState) -> StateRow {
     let (sh, sh0, w) = (&c.shape, &c0.shape, &c.wrinkling);
@@ -415,6 +450,12 @@ fn simulate_and_record(
             .push_row(&row)
             .map_err(|e| format!("a states row: {e}"))?;
     }
+    let mut shapes = Table::new(SHAPES);
+    for row in shape_rows(&spec.id, &res.states) {
+        shapes
+            .push_row(&row)
+            .map_err(|e| format!("a shapes row: {e}"))?;
+    }
     let io = |e: std::io::Error, what: &str| format!("cannot write {what}: {e}");
     frames
         .write_parquet(&dir.join("frames.parquet"), metadata)
@@ -425,6 +466,9 @@ fn simulate_and_record(
     states
         .write_parquet(&dir.join("states.parquet"), metadata)
         .map_err(|e| io(e, "states.parquet"))?;
+    shapes
+        .write_parquet(&dir.join("shapes.parquet"), metadata)
+        .map_err(|e| io(e, "shapes.parquet"))?;
     Ok(Execution {
         status: res.status(),
         reason: res.reason(),
