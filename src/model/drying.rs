@@ -18,12 +18,12 @@
 
 use crate::model::inflation::{self, InflationConfig, Outcome, Phase, Sample, Status, Summary};
 use crate::model::measure::morphometry::{self, Descriptors};
+use crate::model::measure::silhouette::Outline;
 use crate::model::measure::{self, Shape, wrinkling::Wrinkling};
 use crate::model::params::{DryingProtocol, FreshMass};
 use crate::model::steady::{SteadyTest, WindowSample};
 use crate::model::system::System;
 use crate::model::watch::Watch;
-use glam::DVec3;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -119,19 +119,22 @@ fn measure_state(
                 .map(|(d, p)| (*d, *p))
                 .unzip();
             let bonds: Vec<[u32; 2]> = t.bonds.iter().filter(|b| in_cell(b[0])).copied().collect();
+            // ImageJ's descriptors of the six outlines; the first three are the silhouettes the
+            // seed's A, P, D and R average (drawn once for both)
+            let centroid = measure::vertex_centroid(&s.wall.x, tris);
+            let morph = morphometry::measure_all(&s.wall.x, tris, centroid, cfg.silhouette_pixels)
+                .map(|(_, d)| d);
             let min = |f: &dyn Fn(&Sample) -> f64| w.iter().map(f).fold(f64::INFINITY, f64::min);
             let fluid_volume_ratio = min(&|x| x.fluid_volume_ratio);
             let min_neighbours = w.iter().map(|x| x.min_neighbours).min().unwrap_or(0);
             CellState {
                 cell: c,
                 x_over_x0: summary.fluid_mass_kg / fresh[c],
-                shape: measure::shape(&s.wall.x, tris, cfg.silhouette_pixels),
-                morphometry: {
-                    let wall = &s.wall.x[range.clone()];
-                    let centroid = wall.iter().sum::<DVec3>() / wall.len() as f64;
-                    morphometry::measure_all(&s.wall.x, tris, centroid, cfg.silhouette_pixels)
-                        .map(|(_, d)| d)
-                },
+                shape: measure::shape_of(std::array::from_fn(|k| Outline {
+                    area: morph[k].area,
+                    perimeter: morph[k].perimeter,
+                })),
+                morphometry: morph,
                 wrinkling: measure::wrinkling::wrinkling(
                     &s.wall.x, range, tris, &dihedrals, &phi0, &bonds,
                 ),

@@ -151,17 +151,30 @@ pub fn clear_staging(out: &Path, experiment: &str, id: &str) -> std::io::Result<
 /// killed attempt no later attempt of its run cleared) left behind. Another live process's
 /// staging is left alone.
 pub fn clear_dead_staging(out: &Path, experiment: &str) -> std::io::Result<()> {
-    let Ok(entries) = std::fs::read_dir(experiment_dir(out, experiment)) else {
+    clear_dead_staging_in(&experiment_dir(out, experiment), ".run_id=")
+}
+
+/// Removes from `dir` the folders `<prefix><id>.<pid>.partial` (and their `.old`), `id` a run
+/// id, whose process `pid` is gone from this host: the staging of runs and of exports.
+pub fn clear_dead_staging_in(dir: &Path, prefix: &str) -> std::io::Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
         return Ok(());
     };
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        let Some(rest) = name.strip_prefix(".run_id=") else {
+        // and the `.old` of a `publish_dir` that could not exchange
+        let staged = name.strip_suffix(".old").unwrap_or(&name);
+        let Some(rest) = staged
+            .strip_prefix(prefix)
+            .and_then(|r| r.strip_suffix(PARTIAL))
+        else {
             continue;
         };
-        // <id>.<pid>.partial[.old]
-        let pid = rest.split('.').nth(1).and_then(|p| p.parse::<u32>().ok());
-        if let Some(pid) = pid
+        let Some((id, pid)) = rest.split_once('.') else {
+            continue;
+        };
+        if let Ok(pid) = pid.parse::<u32>()
+            && is_run_id(id)
             && pid != std::process::id()
             && provenance::process_start(pid).is_none()
         {
@@ -169,6 +182,15 @@ pub fn clear_dead_staging(out: &Path, experiment: &str) -> std::io::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Whether `id` is a run id: 16 lower-case hex digits (what `manifest::id::run_id` makes), so it
+/// can name a folder without leaving the one it is joined to.
+pub fn is_run_id(id: &str) -> bool {
+    id.len() == 16
+        && id
+            .bytes()
+            .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
 /// How `publish_dir` put the folder in place.

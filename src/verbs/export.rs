@@ -14,7 +14,7 @@ use crate::model::geometry::Mesh;
 use crate::record::frames::{self, Frame};
 use crate::record::schemas::FRAME_FIELDS;
 use crate::record::vtk::{PointArray, PolyData, Values};
-use crate::record::{self, PARTIAL, RunRecord, provenance};
+use crate::record::{self, PARTIAL, RunRecord, is_run_id};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -25,15 +25,6 @@ pub const PVD: &str = "frames.pvd";
 /// The file of frame `index` in a run's folder.
 pub fn frame_file(index: u64) -> String {
     format!("frame_{index:06}.vtp")
-}
-
-/// Whether `id` is a run id: 16 lower-case hex digits (what `manifest::id::run_id` makes), so it
-/// can name a folder without leaving the one it is joined to.
-pub fn is_run_id(id: &str) -> bool {
-    id.len() == 16
-        && id
-            .bytes()
-            .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
 /// A run to export, its inputs checked.
@@ -66,7 +57,8 @@ pub fn export(args: ExportArgs) -> Result<(), Error> {
     let made = missing_ancestors(&out);
     std::fs::create_dir_all(&out)
         .map_err(|e| Error::Failed(format!("cannot make {}: {e}", out.display())))?;
-    clear_dead_staging(&out);
+    // what exports of gone processes of this host left in `out` (a live export's stays)
+    let _ = record::clear_dead_staging_in(&out, ".");
     let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
     // one bar over the frames of the run being converted (drawn on a terminal only)
     let bar = ProgressBar::with_draw_target(
@@ -368,35 +360,6 @@ fn missing_ancestors(path: &Path) -> Vec<PathBuf> {
         .collect();
     v.reverse();
     v
-}
-
-/// Removes the staging folders (`.<id>.<pid>.partial`, and `.old`) that exports of gone processes of this
-/// host left in `out` (a live export's are left alone).
-fn clear_dead_staging(out: &Path) {
-    let Ok(entries) = std::fs::read_dir(out) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        // and the `.old` of a `publish_dir` that could not exchange
-        let staged = name.strip_suffix(".old").unwrap_or(&name);
-        let Some(rest) = staged
-            .strip_prefix('.')
-            .and_then(|r| r.strip_suffix(PARTIAL))
-        else {
-            continue;
-        };
-        let Some((id, pid)) = rest.split_once('.') else {
-            continue;
-        };
-        if let Ok(pid) = pid.parse::<u32>()
-            && is_run_id(id)
-            && pid != std::process::id()
-            && provenance::process_start(pid).is_none()
-        {
-            let _ = std::fs::remove_dir_all(e.path());
-        }
-    }
 }
 
 #[cfg(test)]

@@ -111,9 +111,16 @@ pub struct Shape {
 
 pub fn shape(x: &[DVec3], triangles: &[[u32; 3]], pixels_per_radius: usize) -> Shape {
     use silhouette::{Axis, silhouette};
+    shape_of(
+        [Axis::X, Axis::Y, Axis::Z].map(|axis| silhouette(x, triangles, axis, pixels_per_radius)),
+    )
+}
+
+/// [`Shape`] from the silhouettes along x, y and z, already drawn (a state's morphometry draws
+/// them: its projections' area and perimeter are theirs).
+pub fn shape_of(views: [silhouette::Outline; 3]) -> Shape {
     let mut s = Shape::default();
-    for axis in [Axis::X, Axis::Y, Axis::Z] {
-        let o = silhouette(x, triangles, axis, pixels_per_radius);
+    for o in views {
         s.area += o.area / 3.0;
         s.perimeter += o.perimeter / 3.0;
         s.diameter += (4.0 * o.area / std::f64::consts::PI).sqrt() / 3.0;
