@@ -2,8 +2,10 @@
 //! states, frames), joined on the run id, and the result tables a researcher publishes (tables.rs).
 //! Reads only Parquet, run.json and reference CSVs; never runs the simulation.
 
+pub mod definitions;
 pub mod reference;
 pub mod tables;
+pub mod versus;
 
 use crate::record::run_json::LimitsRecord;
 use crate::record::schemas::{FRAMES, SERIES, SHAPES, STATES};

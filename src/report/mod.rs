@@ -5,8 +5,9 @@
 
 pub mod svg;
 
+use crate::analysis::definitions::Measure;
 use crate::analysis::tables::{self, ResultTable};
-use crate::analysis::{Outputs, f64s, reference, strs};
+use crate::analysis::{Outputs, f64s, reference, strs, versus};
 use crate::manifest::Experiment;
 use polars::prelude::*;
 use std::path::{Path, PathBuf};
@@ -206,45 +207,64 @@ fn sweep_chart(groups: &[tables::MceGroup], key: &str, log_x: bool, what: Sweep)
     }
 }
 
-/// Model versus experiment: the shape ratios against X/X0 (charts and tables) when a run dried,
-/// and the error against the experimental points.
-fn dryness(
-    r: &mut Report,
-    out: &Outputs,
-    exp: &Experiment,
-    data_dir: &Path,
-) -> crate::analysis::Result<()> {
-    let states = tables::state_rows(out)?;
-    let mut refs = Vec::new();
-    let exp_dir = data_dir.join("experimental");
-    if let Ok(entries) = std::fs::read_dir(&exp_dir) {
+/// The reference CSVs of `dir` (every `*.csv`, in name order), read by `read`.
+fn csvs<T>(
+    dir: &Path,
+    read: fn(&Path) -> crate::analysis::Result<Vec<T>>,
+) -> crate::analysis::Result<Vec<T>> {
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
         let mut files: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|e| e == "csv"))
             .collect();
         files.sort();
         for f in files {
-            refs.extend(reference::experimental(&f)?);
+            out.extend(read(&f)?);
         }
     }
+    Ok(out)
+}
+
+/// Model versus experiment: every experimental point beside the model under each definition and
+/// outline it may mean; when a run dried, the other sources' trends, the fresh means checked
+/// against each other, and each shape ratio against X/X0 (a chart and a table per definition
+/// and outline); the errors.
+fn dryness(
+    r: &mut Report,
+    out: &Outputs,
+    exp: &Experiment,
+    data_dir: &Path,
+) -> crate::analysis::Result<()> {
+    let states = versus::state_rows(out)?;
+    let refs = csvs(&data_dir.join("experimental"), reference::experimental)?;
+    let trends = csvs(&data_dir.join("qualitative"), reference::trends)?;
     let material = exp.runs.first().map_or("apple", |r| r.material.name());
-    let cmp = tables::compare(&states, &refs, material);
     let labels = tables::plan_labels(out)?;
-    if states.iter().any(|s| s.x_over_x0 < 1.0 - 1e-9) {
-        for (metric, file) in [
-            ("A/A0", "area_vs_dryness.svg"),
-            ("D/D0", "diameter_vs_dryness.svg"),
-            ("R/R0", "roundness_vs_dryness.svg"),
-        ] {
-            let chart = shape_chart(&states, &labels, &refs, material, metric);
-            r.chart(file, &format!("{metric} against X/X0"), &chart)?;
+    let dried = states.iter().any(|s| s.x_over_x0 < 1.0 - 1e-9);
+    if let Some(t) = versus::by_definition(&states, &labels, &refs, material) {
+        r.section(&t);
+        if dried && let Some(t) = versus::trends(&trends, material) {
+            r.section(&t);
         }
-        for t in tables::shape_by_dryness(&states, &labels, &refs, material) {
+        if let Some(t) = versus::fresh_consistency(&refs, material) {
             r.section(&t);
         }
     }
+    if dried {
+        for (m, t) in versus::shape_by_dryness(&states, &labels, &refs, material) {
+            let chart = shape_chart(&states, &labels, &refs, material, &m);
+            r.chart(
+                &format!("{}_vs_dryness.svg", m.slug()),
+                &format!("{} against X/X0", m.name()),
+                &chart,
+            )?;
+            r.section(&t);
+        }
+    }
+    let cmp = versus::compare(&states, &refs, material);
     if !cmp.is_empty() {
-        r.section(&tables::error_summary(&cmp));
+        r.section(&versus::error_summary(&cmp, &labels));
     }
     Ok(())
 }
@@ -259,13 +279,14 @@ fn write_file(path: &Path, text: &str) -> crate::analysis::Result<()> {
 /// largest value (a variant of one run: a plain line), and the experimental points whose X/X0
 /// is stated (the paper's Figs. 13-15).
 fn shape_chart(
-    states: &[tables::StateRow],
+    states: &[versus::StateRow],
     labels: &[(String, String)],
     refs: &[reference::RefPoint],
     material: &str,
-    metric: &str,
+    measure: &Measure,
 ) -> Chart {
-    let mut series: Vec<Line> = tables::pool_by_variant(states, labels, metric, false)
+    let metric = measure.name();
+    let mut series: Vec<Line> = versus::pool_by_variant(states, labels, measure, false)
         .into_iter()
         .filter(|v| !v.points.is_empty())
         .map(|v| {
@@ -285,7 +306,7 @@ fn shape_chart(
     let pooled = series.iter().any(|s| !s.band.is_empty());
     let mut sources: Vec<&str> = refs
         .iter()
-        .filter(|p| p.material == material && p.metric == metric && p.x_over_x0.is_some())
+        .filter(|p| p.material == material && versus::may_mean(p, measure) && p.x_over_x0.is_some())
         .map(|p| p.source.as_str())
         .collect();
     sources.sort();
@@ -294,7 +315,9 @@ fn shape_chart(
         series.push(Line::points(
             src,
             refs.iter()
-                .filter(|p| p.source == src && p.metric == metric && p.material == material)
+                .filter(|p| {
+                    p.source == src && versus::may_mean(p, measure) && p.material == material
+                })
                 .filter_map(|p| Some((p.x_over_x0?, p.value)))
                 .collect(),
         ));
@@ -306,7 +329,7 @@ fn shape_chart(
             format!("{metric} against X/X0")
         },
         x_label: "X/X0".into(),
-        y_label: metric.into(),
+        y_label: measure.metric.into(),
         log_x: false,
         series,
     }

@@ -2,10 +2,21 @@
 //! and one band per variant, and plotted numbers that are the numbers, not their table text.
 
 use super::*;
+use crate::analysis::definitions::{self, Measure, OutlineKind};
 use crate::analysis::reference::RefPoint;
-use crate::analysis::tables::{MceGroup, StateRow};
+use crate::analysis::tables::MceGroup;
+use crate::analysis::versus::StateRow;
 
 const XS: [f64; 5] = [1.0, 0.8, 0.6, 0.4, 0.2];
+
+/// A/A0 of the section outlines.
+fn area_ratio() -> Measure {
+    Measure {
+        metric: "A/A0",
+        definition: definitions::candidates("A/A0").unwrap()[0],
+        outline: OutlineKind::Section,
+    }
+}
 
 /// The value of variant `v`, seed `s` at `x` (seed 3 of variant 1 ends before 0.2).
 fn value(v: usize, s: usize, x: f64) -> f64 {
@@ -31,7 +42,7 @@ fn ablation(single: bool) -> (Vec<StateRow>, Vec<(String, String)>) {
                     run_id: id.clone(),
                     state: k as u64,
                     x_over_x0: x,
-                    metrics: vec![("A/A0", value(v, s, x))],
+                    metrics: vec![(area_ratio(), value(v, s, x))],
                 });
             }
         }
@@ -48,6 +59,8 @@ fn experiment() -> Vec<RefPoint> {
             source: "hand".into(),
             x_over_x0: Some(x),
             metric: "A/A0".into(),
+            definition: None,
+            outline: None,
             value,
             unit: "-".into(),
         })
@@ -58,7 +71,7 @@ fn experiment() -> Vec<RefPoint> {
 fn six_variants_of_three_seeds_are_six_lines_through_the_mean_in_min_max_bands() {
     let (states, labels) = ablation(false);
     assert_eq!(labels.len(), 18);
-    let chart = shape_chart(&states, &labels, &experiment(), "apple", "A/A0");
+    let chart = shape_chart(&states, &labels, &experiment(), "apple", &area_ratio());
     check_pooled(&chart, 6);
     let svg = chart.render();
     assert_eq!(svg.matches("<polyline").count(), 6);
@@ -66,7 +79,7 @@ fn six_variants_of_three_seeds_are_six_lines_through_the_mean_in_min_max_bands()
     assert_eq!(chart.render(), svg, "the same bytes twice");
     // a variant of one run beside them is a plain line
     let (states, labels) = ablation(true);
-    let chart = shape_chart(&states, &labels, &experiment(), "apple", "A/A0");
+    let chart = shape_chart(&states, &labels, &experiment(), "apple", &area_ratio());
     check_pooled(&chart, 7);
     let svg = chart.render();
     assert_eq!(svg.matches("<polyline").count(), 7);
