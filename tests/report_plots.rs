@@ -10,7 +10,7 @@
 use crate::common::{push_partial, record_fixture};
 use cellsph::manifest::Experiment;
 use cellsph::record::RunStatus;
-use cellsph::record::schemas::STATES;
+use cellsph::record::schemas::{SHAPES, STATES};
 use cellsph::record::table::Table;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -36,10 +36,17 @@ fn value<'a>(run: &'a cellsph::manifest::RunSpec, key: &str) -> &'a str {
 fn write_run(dir: &Path, id: &str, label: &str, states: Vec<serde_json::Value>, rec: (f64, f64)) {
     let d = dir.join(format!("run_id={id}"));
     let mut t = Table::new(STATES);
+    let mut shapes = Table::new(SHAPES);
     for s in states {
+        for row in shape_rows(&s) {
+            push_partial(&mut shapes, row);
+        }
         push_partial(&mut t, s);
     }
     t.write_parquet(&d.join("states.parquet"), &[]).unwrap();
+    shapes
+        .write_parquet(&d.join("shapes.parquet"), &[])
+        .unwrap();
     let mut r = record_fixture(id, label, rec.0, rec.1);
     // a negative MCE stands for a run that ended unstable; NaN for a done run without an MCE
     if rec.1 < 0.0 {
@@ -51,6 +58,56 @@ fn write_run(dir: &Path, id: &str, label: &str, states: Vec<serde_json::Value>, 
         s.mce_percent = None;
     }
     std::fs::write(d.join("run.json"), serde_json::to_string(&r).unwrap()).unwrap();
+}
+
+/// A states row's shapes.parquet rows, made up from it: the projections have its area,
+/// perimeter, diameter and Circ. (states.parquet's roundness) and their ratios, ImageJ's Round
+/// is the square root of Circ.; the sections are 2 % smaller in area.
+fn shape_rows(s: &serde_json::Value) -> Vec<serde_json::Value> {
+    let f = |k: &str| s.get(k).and_then(|v| v.as_f64());
+    let mut rows = Vec::new();
+    for outline in [
+        "projection_x",
+        "projection_y",
+        "projection_z",
+        "section_x",
+        "section_y",
+        "section_z",
+    ] {
+        let scale = if outline.starts_with("section") {
+            0.98
+        } else {
+            1.0
+        };
+        let mut r = json!({"run_id": s["run_id"], "state": s["state"], "x_over_x0": s["x_over_x0"],
+            "x_over_x0_target": s["x_over_x0_target"], "cell": s["cell"], "outline": outline});
+        let mut put = |k: &str, v: Option<f64>| {
+            if let Some(v) = v {
+                r[k] = json!(v);
+            }
+        };
+        put("area_m2", f("area_m2").map(|a| a * scale));
+        put("perimeter_m", f("perimeter_m"));
+        put(
+            "equivalent_diameter_m",
+            f("diameter_m").map(|d| d * scale.sqrt()),
+        );
+        put("circularity", f("roundness"));
+        put("roundness", f("roundness").map(f64::sqrt));
+        put("area_ratio", f("area_ratio"));
+        put("equivalent_diameter_ratio", f("diameter_ratio"));
+        put("circularity_ratio", f("roundness_ratio"));
+        // P = sqrt(4 pi A / Circ.)
+        put(
+            "perimeter_ratio",
+            f("area_ratio")
+                .zip(f("roundness_ratio"))
+                .map(|(a, r)| (a / r).sqrt()),
+        );
+        put("roundness_ratio", f("roundness_ratio").map(f64::sqrt));
+        rows.push(r);
+    }
+    rows
 }
 
 /// The ablation: per variant a shrinkage rate, per seed a small offset; the variants without WC
@@ -147,9 +204,11 @@ pub fn data(dir: &Path) -> PathBuf {
     let data = dir.join("data");
     std::fs::create_dir_all(data.join("experimental")).unwrap();
     std::fs::create_dir_all(data.join("paper")).unwrap();
+    std::fs::create_dir_all(data.join("qualitative")).unwrap();
     for f in [
         "experimental/apple_cell_morphology.csv",
         "paper/published_model_results.csv",
+        "qualitative/apple_trends.csv",
     ] {
         std::fs::copy(real.join(f), data.join(f)).unwrap();
     }
@@ -282,7 +341,12 @@ fn the_fixture_charts_pool_seeds_and_show_every_legend_entry_whole() {
         .filter(|(n, _)| n.ends_with(".svg"))
         .map(|(n, b)| (n, String::from_utf8(b.clone()).unwrap()))
         .collect();
-    assert_eq!(svgs.len(), 7);
+    assert_eq!(
+        svgs.len(),
+        16,
+        "{:?}",
+        svgs.iter().map(|(n, _)| n).collect::<Vec<_>>()
+    );
     for (name, svg) in &svgs {
         let (labels, width) = legend(svg);
         assert!(!labels.is_empty(), "{name}");
@@ -301,8 +365,13 @@ fn the_fixture_charts_pool_seeds_and_show_every_legend_entry_whole() {
         styles.dedup();
         assert_eq!(styles.len(), n, "{name}: two lines drawn alike");
     }
-    for metric in ["area", "diameter", "roundness"] {
-        let name = format!("ablation/{metric}_vs_dryness.svg");
+    for measure in [
+        "a_a0_area_projection",
+        "d_d0_equivalent_section",
+        "r_r0_circularity_projection",
+        "r_r0_imagej_round_section",
+    ] {
+        let name = format!("ablation/{measure}_vs_dryness.svg");
         let svg = String::from_utf8(files[&name].clone()).unwrap();
         // 6 variants x 3 seeds: one line and one band per variant
         assert_eq!(svg.matches("<polyline").count(), 6, "{name}");
