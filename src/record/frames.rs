@@ -1,7 +1,10 @@
-//! Reading `frames.parquet` back, frame by frame (what `harness export` converts): the columns
-//! of `schemas::FRAMES` and whichever optional columns of `schemas::FRAME_FIELDS` the file has.
+//! Reading `frames.parquet` back, frame by frame (what `harness export` converts and `harness
+//! report` draws): the columns of `schemas::FRAMES` and whichever optional columns of
+//! `schemas::FRAME_FIELDS` the file has; and the wall meshes a run's frames are on ([`Walls`]).
 
+use super::RunRecord;
 use super::schemas::{FRAME_FIELDS, FRAMES};
+use crate::model::geometry::Mesh;
 use arrow::array::{Array, Float64Array, RecordBatchReader, StringArray, UInt64Array};
 use arrow::record_batch::RecordBatch;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -31,6 +34,91 @@ impl Frame {
             .iter()
             .find(|(n, _)| *n == name)
             .map(|(_, v)| v.as_slice())
+    }
+}
+
+/// The wall meshes of a run's frames. The triangles are not recorded: a cell's wall particles are
+/// the vertices of the run's own mesh, rebuilt from its `n-wall` and `cell-radius`, cell after
+/// cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Walls {
+    /// Wall particles per cell (`n-wall`).
+    pub n_wall: usize,
+    /// The cells of the run's scene.
+    pub n_cells: usize,
+    pub cell_radius_m: f64,
+}
+
+impl Walls {
+    /// The walls of the run whose record `rec` was read from `json` (named in errors).
+    pub fn of_run(rec: &RunRecord, json: &Path) -> Result<Walls, String> {
+        let param = |key: &str| -> Result<&String, String> {
+            rec.params
+                .get(key)
+                .ok_or(format!("{}: params has no `{key}`", json.display()))
+        };
+        let n_wall: usize = param("n-wall")?
+            .parse()
+            .map_err(|e| format!("{}: params `n-wall`: {e}", json.display()))?;
+        let cell_radius_m: f64 = param("cell-radius")?
+            .parse()
+            .map_err(|e| format!("{}: params `cell-radius`: {e}", json.display()))?;
+        if n_wall < 4 || !cell_radius_m.is_finite() || cell_radius_m <= 0.0 {
+            return Err(format!(
+                "{}: n-wall = {n_wall}, cell-radius = {cell_radius_m} m make no closed wall mesh",
+                json.display()
+            ));
+        }
+        Ok(Walls {
+            n_wall,
+            n_cells: rec.scene.n_cells(),
+            cell_radius_m,
+        })
+    }
+
+    /// The outward triangles of every cell's wall, over the frame's point indices.
+    pub fn triangles(&self) -> Vec<[u32; 3]> {
+        let mesh = Mesh::fibonacci_sphere(self.n_wall, self.cell_radius_m);
+        (0..self.n_cells)
+            .flat_map(|c| {
+                let offset = (c * self.n_wall) as u32;
+                mesh.triangles.iter().map(move |t| t.map(|i| i + offset))
+            })
+            .collect()
+    }
+
+    /// Whether `f` is on these walls: `n-wall` x the scene's cells wall particles, particle `k`
+    /// in cell `k / n-wall`, and every fluid particle in one of the cells.
+    pub fn check(&self, f: &Frame) -> Result<(), String> {
+        let (n_wall, n_cells) = (self.n_wall, self.n_cells);
+        let cells = |n: usize| if n == 1 { "" } else { "s" };
+        let want = n_wall * n_cells;
+        if f.n_wall != want {
+            return Err(format!(
+                "frame {} has {} wall particles; run.json's n-wall = {n_wall} and its scene's {n_cells} cell{} make {want}: the frame is not of this run's mesh",
+                f.index,
+                f.n_wall,
+                cells(n_cells)
+            ));
+        }
+        if let Some(k) = (0..f.n_wall).find(|&k| f.cell[k] != (k / n_wall) as u64) {
+            return Err(format!(
+                "frame {}: wall particle {k} is in cell {}, not {} (each cell's wall is n-wall = {n_wall} particles, cell after cell)",
+                f.index,
+                f.cell[k],
+                k / n_wall
+            ));
+        }
+        if let Some(k) = (f.n_wall..f.x.len()).find(|&k| f.cell[k] >= n_cells as u64) {
+            return Err(format!(
+                "frame {}: fluid particle {} is in cell {}, and the run has {n_cells} cell{}",
+                f.index,
+                k - f.n_wall,
+                f.cell[k],
+                cells(n_cells)
+            ));
+        }
+        Ok(())
     }
 }
 

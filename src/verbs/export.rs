@@ -10,8 +10,7 @@
 
 use super::{Error, load};
 use crate::cli::ExportArgs;
-use crate::model::geometry::Mesh;
-use crate::record::frames::{self, Frame};
+use crate::record::frames::{self, Frame, Walls};
 use crate::record::schemas::FRAME_FIELDS;
 use crate::record::vtk::{PointArray, PolyData, Values};
 use crate::record::{self, PARTIAL, RunRecord, is_run_id};
@@ -32,10 +31,7 @@ struct Source {
     id: String,
     label: String,
     frames: PathBuf,
-    /// Wall particles per cell (`n-wall`) and the cells of the run's scene.
-    n_wall: usize,
-    n_cells: usize,
-    cell_radius_m: f64,
+    walls: Walls,
 }
 
 pub fn export(args: ExportArgs) -> Result<(), Error> {
@@ -187,23 +183,7 @@ fn source(dir: &Path, id: &str) -> Result<Source, String> {
         });
     }
     let rec: RunRecord = record::run_json::read(&json)?;
-    let param = |key: &str| -> Result<&String, String> {
-        rec.params
-            .get(key)
-            .ok_or(format!("{}: params has no `{key}`", json.display()))
-    };
-    let n_wall: usize = param("n-wall")?
-        .parse()
-        .map_err(|e| format!("{}: params `n-wall`: {e}", json.display()))?;
-    let cell_radius_m: f64 = param("cell-radius")?
-        .parse()
-        .map_err(|e| format!("{}: params `cell-radius`: {e}", json.display()))?;
-    if n_wall < 4 || !cell_radius_m.is_finite() || cell_radius_m <= 0.0 {
-        return Err(format!(
-            "{}: n-wall = {n_wall}, cell-radius = {cell_radius_m} m make no closed wall mesh",
-            json.display()
-        ));
-    }
+    let walls = Walls::of_run(&rec, &json)?;
     let frames = run.join("frames.parquet");
     if !frames.exists() {
         return Err(format!(
@@ -215,9 +195,7 @@ fn source(dir: &Path, id: &str) -> Result<Source, String> {
         id: id.to_string(),
         label: rec.label.clone(),
         frames,
-        n_wall,
-        n_cells: rec.scene.n_cells(),
-        cell_radius_m,
+        walls,
     })
 }
 
@@ -232,13 +210,7 @@ fn convert(s: &Source, stage: &Path, bar: &ProgressBar) -> Result<(usize, usize,
             s.frames.display()
         )));
     }
-    let mesh = Mesh::fibonacci_sphere(s.n_wall, s.cell_radius_m);
-    let triangles: Vec<[u32; 3]> = (0..s.n_cells)
-        .flat_map(|c| {
-            let offset = (c * s.n_wall) as u32;
-            mesh.triangles.iter().map(move |t| t.map(|i| i + offset))
-        })
-        .collect();
+    let triangles = s.walls.triangles();
     let write = |name: &str, text: String| {
         let path = stage.join(name);
         record::publish(&path, |file| file.write_all(text.as_bytes()))
@@ -249,7 +221,9 @@ fn convert(s: &Source, stage: &Path, bar: &ProgressBar) -> Result<(usize, usize,
     let mut datasets = Vec::new();
     let mut last = (0, 0);
     for f in &frames {
-        check_walls(s, f).map_err(|e| Error::bad(format!("{}: {e}", s.frames.display())))?;
+        s.walls
+            .check(f)
+            .map_err(|e| Error::bad(format!("{}: {e}", s.frames.display())))?;
         let pd = poly_data(f, &triangles);
         pd.check()
             .map_err(|e| Error::bad(format!("{}: frame {}: {e}", s.frames.display(), f.index)))?;
@@ -262,42 +236,6 @@ fn convert(s: &Source, stage: &Path, bar: &ProgressBar) -> Result<(usize, usize,
     // the index last: a staging folder with a frames.pvd has all its frames
     write(PVD, crate::record::vtk::pvd(&datasets))?;
     Ok((frames.len(), last.0, last.1))
-}
-
-/// A frame's wall particles are the run's meshes, cell after cell: `n-wall` x the scene's cells
-/// of them, particle `k` in cell `k / n-wall`; every fluid particle in one of the cells.
-fn check_walls(s: &Source, f: &Frame) -> Result<(), String> {
-    let want = s.n_wall * s.n_cells;
-    if f.n_wall != want {
-        return Err(format!(
-            "frame {} has {} wall particles; run.json's n-wall = {} and its scene's {} cell{} make {want}: the frame is not of this run's mesh",
-            f.index,
-            f.n_wall,
-            s.n_wall,
-            s.n_cells,
-            if s.n_cells == 1 { "" } else { "s" }
-        ));
-    }
-    if let Some(k) = (0..f.n_wall).find(|&k| f.cell[k] != (k / s.n_wall) as u64) {
-        return Err(format!(
-            "frame {}: wall particle {k} is in cell {}, not {} (each cell's wall is n-wall = {} particles, cell after cell)",
-            f.index,
-            f.cell[k],
-            k / s.n_wall,
-            s.n_wall
-        ));
-    }
-    if let Some(k) = (f.n_wall..f.x.len()).find(|&k| f.cell[k] >= s.n_cells as u64) {
-        return Err(format!(
-            "frame {}: fluid particle {} is in cell {}, and the run has {} cell{}",
-            f.index,
-            k - f.n_wall,
-            f.cell[k],
-            s.n_cells,
-            if s.n_cells == 1 { "" } else { "s" }
-        ));
-    }
-    Ok(())
 }
 
 /// One frame as PolyData: the wall's triangles and the fluid's vertices over all the points, with
