@@ -1,8 +1,10 @@
 //! `harness report`: rebuilds `reports/<experiment>/` (README.md with the tables that apply, each
-//! with a line saying what it shows, and SVG plots) from the Parquet outputs and `data/` alone.
+//! with a line saying what it shows, SVG plots, and PNG pictures of the cells from their frames)
+//! from the Parquet outputs and `data/` alone.
 //! The same inputs give byte-identical files: rows are sorted, numbers have fixed formats, and
 //! nothing time- or machine-dependent is written.
 
+pub mod picture;
 pub mod svg;
 
 use crate::analysis::definitions::Measure;
@@ -58,6 +60,24 @@ impl Report {
         self.written.push(path);
         Ok(())
     }
+
+    /// Writes `bytes` to `file`, a path in the report's folder (its folders made).
+    fn binary(&mut self, file: &str, bytes: &[u8]) -> crate::analysis::Result<()> {
+        let path = self.dir.join(file);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        write_bytes(&path, bytes)?;
+        self.written.push(path);
+        Ok(())
+    }
+
+    /// Writes the image `bytes` to `file` and shows it in the README under `alt`.
+    fn image(&mut self, file: &str, alt: &str, bytes: &[u8]) -> crate::analysis::Result<()> {
+        self.binary(file, bytes)?;
+        self.md.push_str(&format!("![{alt}]({file})\n\n"));
+        Ok(())
+    }
 }
 
 /// Writes the report of one experiment; returns the files written, README.md first.
@@ -83,6 +103,7 @@ pub fn write(exp: &Experiment, inp: &ReportInputs) -> crate::analysis::Result<Ve
     {
         r.section(&t);
     }
+    picture::cells(&mut r, &out)?;
     let readme = r.dir.join("README.md");
     write_file(&readme, &r.md)?;
     r.written.insert(0, readme);
@@ -270,7 +291,11 @@ fn dryness(
 }
 
 fn write_file(path: &Path, text: &str) -> crate::analysis::Result<()> {
-    crate::record::publish(path, |f| std::io::Write::write_all(f, text.as_bytes()))
+    write_bytes(path, text.as_bytes())
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> crate::analysis::Result<()> {
+    crate::record::publish(path, |f| std::io::Write::write_all(f, bytes))
         .map_err(|e| format!("{}: {e}", path.display()))
 }
 
