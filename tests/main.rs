@@ -18,6 +18,7 @@ mod manifest_errors;
 mod monitors;
 mod morphometry;
 mod pectin;
+mod pictures;
 mod report_plots;
 mod run_flags;
 mod slurm;
