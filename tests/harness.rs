@@ -576,16 +576,20 @@ fn report_is_byte_identical_twice_and_query_joins_plan_and_states() {
             .output()
             .unwrap();
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(reports.join("tiny"))
-            .unwrap()
-            .map(|e| {
+        // every file, the pictures' folders (cells/<variant>/) included, by its path in the report
+        let root = reports.join("tiny");
+        let (mut files, mut todo): (Vec<(String, Vec<u8>)>, _) = (Vec::new(), vec![root.clone()]);
+        while let Some(d) = todo.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
                 let p = e.unwrap().path();
-                (
-                    p.file_name().unwrap().to_string_lossy().to_string(),
-                    std::fs::read(&p).unwrap(),
-                )
-            })
-            .collect();
+                if p.is_dir() {
+                    todo.push(p);
+                } else {
+                    let name = p.strip_prefix(&root).unwrap().to_string_lossy().to_string();
+                    files.push((name, std::fs::read(&p).unwrap()));
+                }
+            }
+        }
         files.sort();
         files
     };
