@@ -7,6 +7,7 @@ use cellsph::analysis::definitions::{self, Measure, OutlineKind};
 use cellsph::analysis::reference::RefPoint;
 use cellsph::analysis::tables;
 use cellsph::analysis::versus::{self, Comparison};
+use cellsph::model::measure::morphometry::Outline;
 use cellsph::record::schemas::{SHAPES, STATES};
 use cellsph::record::table::Table;
 use serde_json::json;
@@ -63,14 +64,7 @@ fn fixture(dir: &Path) {
         // the same descriptors on every outline, so each kind's mean over its axes is them
         let mut shapes = Table::new(SHAPES);
         for s in &states {
-            for outline in [
-                "projection_x",
-                "projection_y",
-                "projection_z",
-                "section_x",
-                "section_y",
-                "section_z",
-            ] {
+            for outline in Outline::ALL.map(Outline::name) {
                 let mut row = s.clone();
                 let keep = [
                     "run_id",

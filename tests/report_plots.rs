@@ -9,6 +9,7 @@
 
 use crate::common::{push_partial, record_fixture};
 use cellsph::manifest::Experiment;
+use cellsph::model::measure::morphometry::Outline;
 use cellsph::record::RunStatus;
 use cellsph::record::schemas::{SHAPES, STATES};
 use cellsph::record::table::Table;
@@ -66,14 +67,7 @@ fn write_run(dir: &Path, id: &str, label: &str, states: Vec<serde_json::Value>, 
 fn shape_rows(s: &serde_json::Value) -> Vec<serde_json::Value> {
     let f = |k: &str| s.get(k).and_then(|v| v.as_f64());
     let mut rows = Vec::new();
-    for outline in [
-        "projection_x",
-        "projection_y",
-        "projection_z",
-        "section_x",
-        "section_y",
-        "section_z",
-    ] {
+    for outline in Outline::ALL.map(Outline::name) {
         let scale = if outline.starts_with("section") {
             0.98
         } else {
