@@ -273,14 +273,15 @@ fn dryness(
         }
     }
     if dried {
+        // each table under its heading, its chart below it
         for (m, t) in versus::shape_by_dryness(&states, &labels, &refs, material) {
+            r.section(&t);
             let chart = shape_chart(&states, &labels, &refs, material, &m);
             r.chart(
                 &format!("{}_vs_dryness.svg", m.slug()),
                 &format!("{} against X/X0", m.name()),
                 &chart,
             )?;
-            r.section(&t);
         }
     }
     let cmp = versus::compare(&states, &refs, material);
