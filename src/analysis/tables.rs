@@ -90,7 +90,7 @@ pub fn varying_params(plan: &DataFrame) -> Vec<String> {
         .collect()
 }
 
-fn collect(lf: LazyFrame) -> Result<DataFrame> {
+pub(crate) fn collect(lf: LazyFrame) -> Result<DataFrame> {
     lf.collect().map_err(|e| e.to_string())
 }
 

@@ -6,7 +6,7 @@
 
 use super::definitions::{self, Descriptors, Measure, OutlineKind};
 use super::reference::{RefPoint, Trend};
-use super::tables::{ResultTable, num, regime, rmse, variant_of};
+use super::tables::{ResultTable, collect, num, regime, rmse, variant_of};
 use super::{Outputs, Result, f64s, strs};
 use polars::prelude::*;
 use std::collections::HashMap;
@@ -37,10 +37,6 @@ pub struct Comparison {
     pub x_stated: bool,
     pub model: f64,
     pub experiment: f64,
-}
-
-fn collect(lf: LazyFrame) -> Result<DataFrame> {
-    lf.collect().map_err(|e| e.to_string())
 }
 
 /// The shapes.parquet columns a [`Descriptors`] is read from, with their scale to µm units.
@@ -277,13 +273,11 @@ fn pool(x_over_x0: f64, vals: &[f64]) -> Option<Pooled> {
     })
 }
 
-/// The variants of `labels` (run id and label of every planned run) in plan order, with the
-/// variant of each run; with `dried_only`, only variants some run of which went below X/X0 = 1
-/// (not an inflation case beside drying ones).
+/// The variants of `labels` (run id and label of every planned run) in plan order, those with a
+/// run that `has` data, with the variant of each run.
 fn variants<'a>(
-    states: &[StateRow],
     labels: &'a [(String, String)],
-    dried_only: bool,
+    has: impl Fn(&str) -> bool,
 ) -> (Vec<String>, HashMap<&'a str, String>) {
     let of_run: HashMap<&str, String> = labels
         .iter()
@@ -292,15 +286,27 @@ fn variants<'a>(
     let mut order: Vec<String> = Vec::new();
     for (id, _) in labels {
         if let Some(v) = of_run.get(id.as_str())
-            && states
-                .iter()
-                .any(|s| s.run_id == *id && (!dried_only || s.x_over_x0 < 1.0 - 1e-9))
+            && has(id)
             && !order.contains(v)
         {
             order.push(v.clone());
         }
     }
     (order, of_run)
+}
+
+/// The variants with states (with `dried_only`, some run of which went below X/X0 = 1: not an
+/// inflation case beside drying ones).
+fn state_variants<'a>(
+    states: &[StateRow],
+    labels: &'a [(String, String)],
+    dried_only: bool,
+) -> (Vec<String>, HashMap<&'a str, String>) {
+    variants(labels, |id| {
+        states
+            .iter()
+            .any(|s| s.run_id == id && (!dried_only || s.x_over_x0 < 1.0 - 1e-9))
+    })
 }
 
 /// Per variant, in plan order, one measure pooled over its seeds at every dryness state its
@@ -311,7 +317,7 @@ pub fn pool_by_variant(
     measure: &Measure,
     dried_only: bool,
 ) -> Vec<VariantPool> {
-    let (order, of_run) = variants(states, labels, dried_only);
+    let (order, of_run) = state_variants(states, labels, dried_only);
     let xs = dryness_states(states);
     order
         .into_iter()
@@ -395,7 +401,7 @@ pub fn by_definition(
     material: &str,
 ) -> Option<ResultTable> {
     let driest = driest(states);
-    let (order, _) = variants(states, labels, false);
+    let (order, _) = state_variants(states, labels, false);
     let mut rows = Vec::new();
     for p in refs.iter().filter(|p| p.material == material) {
         let Some(x) = meeting_x(p, driest) else {
@@ -554,26 +560,14 @@ pub fn shape_by_dryness(
 /// mean error, RMSE and largest |error| over all points, and the RMSE in each of the paper's
 /// two regimes.
 pub fn error_summary(cmp: &[Comparison], labels: &[(String, String)]) -> ResultTable {
-    let of_run: HashMap<&str, String> = labels
-        .iter()
-        .map(|(id, l)| (id.as_str(), variant_of(l)))
-        .collect();
+    // variants in plan order, then measures in definitions::METRICS order
+    let (order, of_run) = variants(labels, |id| cmp.iter().any(|c| c.run_id == id));
     let variant = |c: &Comparison| {
         of_run
             .get(c.run_id.as_str())
             .cloned()
             .unwrap_or_else(|| c.run_id.clone())
     };
-    // variants in plan order, then measures in definitions::METRICS order
-    let mut order: Vec<String> = Vec::new();
-    for (id, _) in labels {
-        if let Some(v) = of_run.get(id.as_str())
-            && cmp.iter().any(|c| c.run_id == *id)
-            && !order.contains(v)
-        {
-            order.push(v.clone());
-        }
-    }
     let measures = definitions::all_measures();
     let mut rows = Vec::new();
     for v in &order {
