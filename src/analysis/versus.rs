@@ -275,10 +275,10 @@ fn pool(x_over_x0: f64, vals: &[f64]) -> Option<Pooled> {
 
 /// The variants of `labels` (run id and label of every planned run) in plan order, those with a
 /// run that `has` data, with the variant of each run.
-fn variants<'a>(
-    labels: &'a [(String, String)],
+fn variants(
+    labels: &[(String, String)],
     has: impl Fn(&str) -> bool,
-) -> (Vec<String>, HashMap<&'a str, String>) {
+) -> (Vec<String>, HashMap<&str, String>) {
     let of_run: HashMap<&str, String> = labels
         .iter()
         .map(|(id, l)| (id.as_str(), variant_of(l)))
