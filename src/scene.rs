@@ -33,7 +33,8 @@ use crate::model::monitors::Thresholds;
 use crate::model::morton;
 use crate::model::neighbours::PairList;
 use crate::model::params::{
-    DampingIntegration, FluidTension, HScaling, Params, WallWallMode, WcModel,
+    DampingIntegration, FluidTension, HScaling, HUpdate, HUpdateStart, Params, WallWallMode,
+    WcModel,
 };
 use crate::model::sph;
 use crate::model::state::{CellRange, FluidState, State, WallState};
@@ -494,7 +495,11 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
             },
         },
         h0: p.smoothing_length_m,
-        h_update: p.h_update,
+        // an update that starts at the fresh state is switched on by the drying (drying.rs)
+        h_update: match p.h_update_start {
+            HUpdateStart::Relaxation => p.h_update,
+            HUpdateStart::Fresh => HUpdate::Off,
+        },
         kernel_gradient: p.kernel_gradient,
         flux: vec![cell_flux(p, &d); n_cells],
         mean_pressure: vec![0.0; n_cells],

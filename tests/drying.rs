@@ -4,7 +4,7 @@
 
 use crate::common::small_params;
 use cellsph::manifest::Protocol;
-use cellsph::model::params::{DryingProtocol, FreshMass, HUpdate, Params};
+use cellsph::model::params::{DryingProtocol, FreshMass, HUpdate, HUpdateStart, Params};
 use cellsph::runner::single;
 use cellsph::scene::Scene;
 
@@ -92,6 +92,59 @@ fn osmotic_drying_holds_each_state_at_its_osmotic_pressure() {
         x_prev = x;
         v_prev = v;
     }
+}
+
+#[test]
+fn the_h_update_from_the_fresh_state_leaves_the_inflation_as_it_was_and_then_follows_the_water() {
+    // issue 22: an update from the relaxation on grows h with the inflation's mass gain and moves
+    // the fresh MCE (docs/model.md 0.6 item 11); from the fresh state on, the drying run's fresh
+    // state is the inflation with h = h_0, bit for bit, and h then follows each particle's volume
+    let p = small_drying_params(&[0.7]);
+    let mut off = p.clone();
+    off.h_update = HUpdate::Off;
+    let fixed = single::run(&off, Scene::Single, Protocol::Inflation, 1, &mut |_, _| {
+        true
+    })
+    .unwrap();
+    let fresh = single::run(&p, Scene::Single, Protocol::Drying, 1, &mut |_, _| true).unwrap();
+    assert_eq!(fresh.status().name(), "done", "{:?}", fresh.reason());
+    let (a, b) = (&fixed.states[0].cells[0], &fresh.states[0].cells[0]);
+    assert_eq!(
+        a.summary.mce_percent.to_bits(),
+        b.summary.mce_percent.to_bits(),
+        "fresh MCE {} against the inflation's {}",
+        b.summary.mce_percent,
+        a.summary.mce_percent
+    );
+    assert_eq!(a.shape.area.to_bits(), b.shape.area.to_bits());
+    // Protocol A drains every particle by the same fraction: h_i = h_0 (m_i/rho_i / vol0_i)^(1/3)
+    // with the density near its fresh value, so the mean h sits near h_0 0.7^(1/3) = 0.888 h_0
+    let f = &fresh.system.state.fluid;
+    let mean_h = f.h.iter().sum::<f64>() / f.h.len() as f64 / p.smoothing_length_m;
+    assert!(
+        (mean_h - 0.7f64.cbrt()).abs() < 0.03,
+        "mean h / h_0 at X/X0 = 0.7: {mean_h}"
+    );
+    // from the relaxation on, h has grown with the inflation's gain at the fresh state already
+    let mut early = p.clone();
+    early.h_update_start = HUpdateStart::Relaxation;
+    early.dryness_states = Vec::new();
+    let grown = single::run(
+        &early,
+        Scene::Single,
+        Protocol::Inflation,
+        1,
+        &mut |_, _| true,
+    )
+    .unwrap();
+    let f = &grown.system.state.fluid;
+    let mean_h = f.h.iter().sum::<f64>() / f.h.len() as f64 / p.smoothing_length_m;
+    let gain = grown.states[0].cells[0].summary.fluid_mass_kg / grown.outcome.initial_fluid_mass_kg;
+    assert!(gain > 1.05, "inflation's mass gain {gain}");
+    assert!(
+        mean_h > 1.0 + 0.5 * (gain.cbrt() - 1.0),
+        "mean h / h_0 after an inflation gaining {gain}: {mean_h}"
+    );
 }
 
 #[test]

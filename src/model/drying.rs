@@ -20,7 +20,8 @@ use crate::model::inflation::{self, InflationConfig, Outcome, Phase, Sample, Sta
 use crate::model::measure::morphometry::{self, Descriptors};
 use crate::model::measure::silhouette::Outline;
 use crate::model::measure::{self, Shape, wrinkling::Wrinkling};
-use crate::model::params::{DryingProtocol, FreshMass};
+use crate::model::params::{DryingProtocol, FreshMass, HUpdate};
+use crate::model::smoothing;
 use crate::model::steady::{SteadyTest, WindowSample};
 use crate::model::system::System;
 use crate::model::watch::Watch;
@@ -41,6 +42,10 @@ pub struct DryingConfig {
     pub max_time: f64,
     pub cavitation_volume_ratio: f64,
     pub cavitation_min_neighbours: usize,
+    /// The smoothing-length update to switch on once the fresh state is measured, its reference
+    /// volumes the fresh ones (`h-update-start = fresh`, docs/model.md 2.13); None when it runs
+    /// from the relaxation on, or not at all.
+    pub h_update_at_fresh: Option<HUpdate>,
 }
 
 /// One cell at one dryness state.
@@ -274,6 +279,10 @@ pub fn run(
         wall_seconds: clock.elapsed().as_secs_f64(),
     });
     observe.state(out.states.last().expect("the fresh state"), sys);
+    if let Some(mode) = dry.h_update_at_fresh {
+        smoothing::set_reference_volumes(&mut sys.state.fluid);
+        sys.h_update = mode;
+    }
     for (k, &x_target) in dry.states.iter().enumerate() {
         let index = k + 1;
         let turgor = dry.turgor0 * x_target;

@@ -285,6 +285,18 @@ choice_enum!(
     }
 );
 
+choice_enum!(
+    /// When the smoothing-length update starts (docs/model.md 2.13, 0.6 item 11).
+    HUpdateStart {
+        /// At the fresh state: h = h_0 through the relaxation and the inflation (the validated
+        /// inflation's fresh state, MCE -0.8 %), the reference volumes taken when the drying starts.
+        Fresh = "fresh",
+        /// At the calibration after the relaxation: h grows with the inflation's mass gain (+6 %),
+        /// and the fresh MCE reads +8.1 % (docs/model.md 0.6 item 11).
+        Relaxation = "relaxation",
+    }
+);
+
 /// Metadata of one parameter, for `--help`, manifests and provenance.
 #[derive(Clone, Copy, Debug)]
 pub struct ParamInfo {
@@ -467,6 +479,8 @@ params! {
     attraction_cutoff_r0: f64 = 2.0, "attraction-cutoff", "r_0";
     /// Smoothing-length update: off (default, docs/model.md 0.8), per_particle or uniform (docs/model.md 2.13).
     h_update: HUpdate = HUpdate::Off, "h-update", "-";
+    /// When the h update starts: at the fresh state (default; under the inflation protocol, never) or at the calibration after the relaxation (docs/model.md 2.13).
+    h_update_start: HUpdateStart = HUpdateStart::Fresh, "h-update-start", "-";
     /// Viscosity singularity guard eta^2 as a fraction of h_ij^2 (docs/model.md 2.4).
     viscosity_eta2: f64 = 0.01, "viscosity-eta2", "h^2";
     /// Switch off the SPH pressure term (ablation).

@@ -4,10 +4,18 @@
 //!   per_particle: h_i = h_0 ((m_i/rho_i) / vol0_i)^(1/3)
 //!   uniform:      h   = h_0 (mean(m/rho) / mean(vol0))^(1/3) per cell
 //!
-//! vol0_i = m_i/rho_i when h was h_0 (after the relaxation). `off` keeps h = h_0.
+//! vol0_i = m_i/rho_i when h was h_0: at the fresh state (`h-update-start = fresh`, the default) or
+//! at the calibration after the relaxation (`relaxation`). `off` keeps h = h_0.
 
 use crate::model::params::HUpdate;
 use crate::model::state::{CellRange, FluidState};
+
+/// Takes the particles' current volumes m_i/rho_i as the reference vol0_i (h_i = h_0 there).
+pub fn set_reference_volumes(f: &mut FluidState) {
+    for i in 0..f.x.len() {
+        f.vol0[i] = f.m[i] / f.rho[i];
+    }
+}
 
 pub fn update(f: &mut FluidState, cells: &[CellRange], h0: f64, mode: HUpdate) {
     match mode {

@@ -7,7 +7,7 @@ use crate::manifest::Protocol;
 use crate::model::drying::{self, DryingConfig, StateOutcome};
 use crate::model::inflation::{Outcome, Sample, Status};
 use crate::model::limits::Limits;
-use crate::model::params::Params;
+use crate::model::params::{HUpdate, HUpdateStart, Params};
 use crate::model::system::System;
 use crate::record::run_json::{LimitsRecord, StateSummary, finite};
 use crate::record::{RunStatus, Summary};
@@ -56,6 +56,10 @@ pub fn drying_config(p: &Params, protocol: Protocol, sys: &System) -> DryingConf
         max_time: p.state_max_time_s,
         cavitation_volume_ratio: p.cavitation_volume_ratio,
         cavitation_min_neighbours: p.cavitation_min_neighbours,
+        h_update_at_fresh: match p.h_update_start {
+            HUpdateStart::Fresh if p.h_update != HUpdate::Off => Some(p.h_update),
+            _ => None,
+        },
     }
 }
 
