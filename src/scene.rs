@@ -17,6 +17,7 @@ use crate::model::forces::lj_repulsion::LjRepulsion;
 use crate::model::forces::lj_wall_fluid::LjWallFluid;
 use crate::model::forces::lj_wall_wall::LjWallWall;
 use crate::model::forces::pectin_spring::{PectinSpring, pectin_pairs};
+use crate::model::forces::sph_artificial_stress::SphArtificialStress;
 use crate::model::forces::sph_fluid::SphPressureViscosity;
 use crate::model::forces::sph_pressure::SphPressure;
 use crate::model::forces::sph_viscosity::SphViscosity;
@@ -68,6 +69,8 @@ pub struct TermGeometry {
     pub rc: f64,
     /// Mean rest length of the wall bonds at X/X0 = 1 [m].
     pub mean_l0: f64,
+    /// The fluid's placement spacing (V / N_f)^(1/3), V the sphere it is placed in [m].
+    pub fluid_spacing: f64,
     pub n_cells: usize,
     pub n_wall: usize,
     /// Whether the contraction multiplier varies over the wall.
@@ -120,6 +123,7 @@ pub fn term_names(p: &Params, n_cells: usize, dries: bool) -> Vec<&'static str> 
         r0: 1.0,
         rc: 2.0,
         mean_l0: 1.0,
+        fluid_spacing: 1.0,
         n_cells,
         n_wall: 0,
         heterogeneous: field_spec(p).heterogeneous() && p.wc_model == WcModel::RestLength,
@@ -152,6 +156,13 @@ pub fn terms(p: &Params, d: &Derived, g: &TermGeometry) -> Vec<Box<dyn ForceTerm
         t.push(Box::new(SphViscosity {
             mu: p.viscosity_pa_s,
             eta2: p.viscosity_eta2,
+        }));
+    }
+    if p.term_pressure && p.artificial_stress > 0.0 {
+        t.push(Box::new(SphArtificialStress {
+            epsilon: p.artificial_stress,
+            exponent: p.artificial_stress_exponent as i32,
+            spacing_over_h: g.fluid_spacing / p.smoothing_length_m,
         }));
     }
     let form = |f0: f64| LjForm {
@@ -467,6 +478,9 @@ pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec
         r0: g.r0,
         rc: g.rc,
         mean_l0: topo.l0.iter().sum::<f64>() / topo.l0.len().max(1) as f64,
+        fluid_spacing: (4.0 / 3.0 * std::f64::consts::PI * g.r_out.powi(3)
+            / p.n_fluid.max(1) as f64)
+            .cbrt(),
         n_cells,
         n_wall: state.n_wall(),
         heterogeneous: field_spec(p).heterogeneous() && rest_length_beta(p) > 0.0,

@@ -446,6 +446,10 @@ params! {
     wall_wall_range: f64 = 0.5, "wall-wall-range", "rest lengths";
     /// EOS in tension: allow (default) or clamp P >= 0 (docs/model.md 0.6 item 4).
     fluid_tension: FluidTension = FluidTension::Allow, "fluid-tension", "-";
+    /// Monaghan's artificial stress eps against the tensile instability, on fluid particles in tension (0: off; Monaghan 2000 uses 0.2; docs/model.md 2.4.1).
+    artificial_stress: f64 = 0.0, "artificial-stress", "-";
+    /// Exponent n of the artificial stress's f_ij = W(r)/W(dp) (docs/model.md 2.4.1).
+    artificial_stress_exponent: usize = 4, "artificial-stress-exponent", "-";
 
     // ---- aggregates (docs/model.md 2.10, 2.16) -------------------------------------------------
     /// Initial pectin-layer gap t_p between neighbouring cells [SEED Table 1].
@@ -617,6 +621,7 @@ impl Params {
             }
         };
         nonneg("damping", self.damping_n_s_per_m);
+        nonneg("artificial-stress", self.artificial_stress);
         nonneg("viscosity", self.viscosity_pa_s);
         nonneg("permeability", self.permeability_m_per_pa_s);
         nonneg("lj-attraction", self.lj_attraction_n_m);
@@ -634,6 +639,15 @@ impl Params {
             errs.push(format!(
                 "parameters `lj-n1` > `lj-n2` > 0 required (got {}, {})",
                 self.lj_n1, self.lj_n2
+            ));
+        }
+        if !self.artificial_stress.is_finite() {
+            errs.push("parameter `artificial-stress` must be finite".to_string());
+        }
+        if !(1..=16).contains(&self.artificial_stress_exponent) {
+            errs.push(format!(
+                "parameter `artificial-stress-exponent` must be in 1..=16 (got {})",
+                self.artificial_stress_exponent
             ));
         }
         if self.attraction_cutoff_r0 < 1.0 {

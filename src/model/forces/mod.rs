@@ -11,6 +11,7 @@ pub mod lj_wall_fluid;
 pub mod lj_wall_wall;
 pub mod pectin_spring;
 pub mod prescribed_pressure;
+pub mod sph_artificial_stress;
 pub mod sph_fluid;
 pub mod sph_pressure;
 pub mod sph_viscosity;
