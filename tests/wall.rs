@@ -123,3 +123,69 @@ fn the_wall_mesh_edges_are_the_ideal_triangulations_within_the_fibonacci_spread(
         );
     }
 }
+
+/// The wall alone (no fluid) under an inward dead load ramped over 5 us to each of `loads` [Pa,
+/// negative] and held 10 us; returns per load the mean radius over R0 and the concave fraction.
+fn inward_load(bending: bool, loads: &[f64]) -> Vec<(f64, f64)> {
+    use cellsph::model::measure::wrinkling::wrinkling;
+    let n = 2067;
+    let mut p = small_params(n, 0);
+    p.term_bending = bending;
+    let mut b = build(&p);
+    let s = &mut b.system;
+    let base = s.terms.len();
+    let steps = |t: f64| (t / p.dt_s).round() as usize;
+    let (mut load, mut out) = (0.0, Vec::new());
+    for &target in loads {
+        let (ramp, hold) = (steps(5e-6), steps(10e-6));
+        let start = load;
+        for step in 0..ramp + hold {
+            load = start + (target - start) * ((step + 1) as f64 / ramp as f64).min(1.0);
+            s.terms.truncate(base);
+            s.terms
+                .push(Box::new(PrescribedPressure { pressure: load }));
+            s.step();
+        }
+        let x = &s.state.wall.x;
+        let c = x.iter().copied().sum::<DVec3>() / n as f64;
+        let mean_r = x.iter().map(|x| (*x - c).length()).sum::<f64>() / n as f64;
+        let t = &s.topo;
+        let w = wrinkling(x, 0..n, &t.triangles, &t.dihedrals, &t.phi0, &t.bonds);
+        eprintln!(
+            "bending {bending}, load {:.0} kPa: R/R0 {:.4}, radial spread {:.4}, concave {:.3}",
+            load / 1e3,
+            mean_r / p.cell_radius_m,
+            w.radial_spread,
+            w.concave_fraction
+        );
+        out.push((mean_r / p.cell_radius_m, w.concave_fraction));
+    }
+    out
+}
+
+#[test]
+fn the_wall_shrinks_evenly_under_a_small_inward_load_and_buckles_under_a_larger_one() {
+    // docs/model.md 0.9: what the fluid would have to pull with for the wall without contraction
+    // to follow it inwards. Below the buckling load the sphere shrinks evenly, by the membrane's
+    // Young-Laplace strain (the Fibonacci mesh 15 % softer than the ideal lattice, as under
+    // turgor above); the bending stiffness holds it up to about 100 kPa, and without it the
+    // same wall folds at 75 kPa. (A dead load: past the buckling load it collapses. Smooth, the
+    // shrinking sphere has 0.2 % of its edges concave; buckled, 26-38 % here.)
+    let p = small_params(2067, 0);
+    let k_s = build(&p).system.spring_constant;
+    let on = inward_load(true, &[-75e3, -125e3]);
+    let strain = 1.0 - on[0].0;
+    let laplace = 75e3 * p.cell_radius_m / (2.0 * 3f64.sqrt() * k_s);
+    assert!(
+        (strain / laplace - 1.0).abs() < 0.25,
+        "even shrink {strain:.5} against Young-Laplace {laplace:.5}"
+    );
+    assert!(on[0].1 < 0.02, "concave fraction at 75 kPa {}", on[0].1);
+    assert!(on[1].1 > 0.15, "concave fraction at 125 kPa {}", on[1].1);
+    let off = inward_load(false, &[-75e3]);
+    assert!(
+        off[0].1 > 0.3,
+        "concave fraction at 75 kPa without bending {}",
+        off[0].1
+    );
+}
