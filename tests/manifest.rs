@@ -1,7 +1,9 @@
-//! Manifests: grid sizes, canonical ids, and the manifests of experiments/ expand (every bad
-//! manifest and its diagnostics: manifest_errors.rs).
+//! Manifests: grid sizes, canonical ids, materials, and the manifests of experiments/ expand
+//! (every bad manifest and its diagnostics: manifest_errors.rs).
 
-use cellsph::manifest::{self, Experiment};
+use cellsph::manifest::{self, Experiment, Protocol, Recording, RunSpec, id, material};
+use cellsph::model::params::Params;
+use cellsph::scene::Scene;
 use std::path::Path;
 
 fn parse(text: &str) -> Experiment {
@@ -136,4 +138,179 @@ fn every_manifest_in_experiments_expands() {
         }
     }
     assert!(n >= 1);
+}
+
+/// The parameters of the seed's Table 1 (docs/model.md 4.1), every one of which apple.toml sets.
+const TABLE_1: &[&str] = &[
+    "cell-radius",
+    "shear-modulus",
+    "wall-thickness",
+    "fluid-mass",
+    "wall-mass",
+    "damping",
+    "viscosity",
+    "smoothing-length",
+    "turgor",
+    "osmotic-pressure",
+    "permeability",
+    "compression-modulus",
+    "n-fluid",
+    "n-wall",
+    "lj-attraction",
+    "lj-repulsion",
+    "bending-stiffness",
+    "contraction-coefficient",
+    "pectin-stiffness",
+    "pectin-gap",
+    "lj-cell-cell",
+];
+
+fn materials_dir() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/materials")
+}
+
+#[test]
+fn apple_toml_sets_table_1_and_every_value_is_the_default_bit_for_bit() {
+    let path = materials_dir().join("apple.toml");
+    let apple = material::read(&path, &std::fs::read_to_string(&path).unwrap())
+        .unwrap_or_else(|d| panic!("{d:#?}"));
+    assert_eq!(apple.name, "apple");
+    let mut keys: Vec<&str> = apple.params.iter().map(|(k, _)| k.as_str()).collect();
+    keys.sort();
+    let mut table = TABLE_1.to_vec();
+    table.sort();
+    assert_eq!(keys, table, "apple.toml sets Table 1, no more, no less");
+    // the text Params::get writes is the shortest that reads back to the same f64: equal text,
+    // equal bits (the run ids hash this text)
+    let defaults = Params::default();
+    for (k, v) in &apple.params {
+        assert_eq!(Some(v.clone()), defaults.get(k), "apple.toml's {k}");
+    }
+    // and so a manifest naming apple, or no material, runs the defaults under the same id
+    let named = parse("name = \"a\"\n[base]\nmaterial = \"apple\"\n");
+    let none = parse("name = \"a\"\n");
+    assert_eq!(named.runs[0].params, defaults);
+    assert_eq!(named.runs[0].id, none.runs[0].id);
+    assert_eq!(named.runs[0].material.name(), "apple");
+    let base = RunSpec::base(
+        defaults,
+        Scene::Single,
+        Protocol::Inflation,
+        Recording::none(),
+    );
+    assert_eq!(named.runs[0].id, base.id, "harness simulate's apple run");
+    let text = id::canonical(
+        Scene::Single,
+        Protocol::Inflation,
+        named.runs[0].material.clone(),
+        &named.runs[0].params,
+        &named.runs[0].recording,
+    );
+    assert!(text.contains("\nmaterial=apple\n"), "{text}");
+}
+
+#[test]
+fn every_file_of_data_materials_is_built_in_as_it_is_on_disk() {
+    let mut on_disk: Vec<(String, String)> = std::fs::read_dir(materials_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| {
+            let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+            (stem, std::fs::read_to_string(&p).unwrap())
+        })
+        .collect();
+    on_disk.sort();
+    let mut built_in: Vec<(String, String)> = material::BUILT_IN
+        .iter()
+        .map(|(n, t)| (n.to_string(), t.to_string()))
+        .collect();
+    built_in.sort();
+    assert_eq!(built_in, on_disk);
+    for (name, text) in material::BUILT_IN {
+        let m = material::read(Path::new(name), text).unwrap_or_else(|d| panic!("{d:#?}"));
+        assert_eq!(m.name, *name, "a built-in material is named by its file");
+        let exp = parse(&format!("name = \"m\"\n[base]\nmaterial = \"{name}\"\n"));
+        assert_eq!(exp.runs[0].material.name(), *name);
+    }
+}
+
+/// A manifest in tests/fixtures/ whose material is `material`.
+fn with_material(material: &str, more: &str) -> Experiment {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let text = format!("name = \"m\"\n[base]\nmaterial = \"{material}\"\n{more}");
+    manifest::load_str(&dir.join("m.toml"), &text).unwrap_or_else(|d| panic!("{d:#?}"))
+}
+
+#[test]
+fn a_users_material_file_sets_its_parameters_and_the_manifest_overrides_them() {
+    // relative to the manifest's folder (tests/fixtures/), wherever the process runs
+    let exp = with_material(
+        "materials/mine.toml",
+        "[base.params]\nturgor = \"120 kPa\"\n[grid.cases.plain]\n[grid.cases.radius]\ncell-radius = \"70 um\"\n",
+    );
+    let run = |case: &str| {
+        exp.runs
+            .iter()
+            .find(|r| r.label == format!("case={case}"))
+            .unwrap()
+    };
+    assert_eq!(
+        run("plain").params,
+        Params {
+            cell_radius_m: 60e-6,
+            shear_modulus_pa: 36e6,
+            turgor_pa: 120e3,
+            ..Default::default()
+        },
+        "the material over the defaults, the manifest's [base.params] over the material"
+    );
+    assert_eq!(
+        run("radius").params.cell_radius_m,
+        70e-6,
+        "a case over both"
+    );
+    assert_eq!(run("radius").params.shear_modulus_pa, 36e6);
+    assert_eq!(run("plain").material.name(), "materials/mine.toml");
+    // the file is part of the id: with the material's values undone, the parameters are the
+    // defaults, and still not apple's run
+    let undone = with_material(
+        "materials/mine.toml",
+        "[base.params]\ncell-radius = \"75 um\"\nshear-modulus = \"18 MPa\"\nturgor = \"200 kPa\"\n",
+    );
+    let apple = with_material("apple", "");
+    assert_eq!(undone.runs[0].params, apple.runs[0].params);
+    assert_ne!(undone.runs[0].id, apple.runs[0].id);
+}
+
+#[test]
+fn the_binary_reads_built_in_materials_and_a_users_file_from_any_folder() {
+    let (elsewhere, study) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/materials/mine.toml"),
+        study.path().join("mine.toml"),
+    )
+    .unwrap();
+    for material in ["apple", "mine.toml"] {
+        let path = study.path().join("m.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "name = \"m\"\n[base]\nmaterial = \"{material}\"\n[base.params]\nn-wall = 300\n"
+            ),
+        )
+        .unwrap();
+        let out = crate::binary::harness()
+            .current_dir(elsewhere.path())
+            .args(["expand".as_ref(), path.as_os_str(), "--out".as_ref()])
+            .arg(elsewhere.path().join("runs"))
+            .output()
+            .unwrap();
+        crate::binary::assert_exit(&out, 0, material);
+        let id = &manifest::load(&path).unwrap().runs[0].id;
+        assert!(
+            crate::binary::stdout(&out).contains(id.as_str()),
+            "{material}"
+        );
+    }
 }

@@ -434,7 +434,8 @@ const BAD: &[(&str, &[Expected])] = &[
                 4,
                 12,
                 "base.material",
-                "unknown material `pear`; expected one of: apple; only `apple` has published parameters",
+                "unknown material `pear`; expected one of: apple, or a material file ending in `.toml`; \
+                 only `apple` has published parameters",
             ),
         ],
     ),
@@ -720,6 +721,202 @@ fn a_case_defined_twice_is_reported_at_the_second() {
     assert!(d[0].message.contains("duplicate key"), "{}", d[0]);
 }
 
+fn materials_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/materials")
+}
+
+/// The manifest of `material_diags`: `material = "<material>"` at line 3, column 12.
+fn material_manifest(material: &str) -> String {
+    format!("name = \"m\"\n[base]\nmaterial = \"{material}\"\n")
+}
+
+/// The diagnostics of a manifest in tests/fixtures/materials/ naming `material`.
+fn material_diags(material: &str) -> Vec<Diag> {
+    let path = materials_dir().join("m.toml");
+    manifest::load_str(&path, &material_manifest(material)).expect_err(material)
+}
+
+/// Every bad `material = "..."` and every diagnostic it gives: (the value, the file they are in
+/// under tests/fixtures/materials/, the diagnostics). The manifest `m.toml` is never on disk.
+const BAD_MATERIALS: &[(&str, &str, &[Expected])] = &[
+    (
+        "pear",
+        "m.toml",
+        &[(
+            3,
+            12,
+            "base.material",
+            "unknown material `pear`; expected one of: apple, or a material file ending in `.toml`",
+        )],
+    ),
+    (
+        "no_such_material.toml",
+        "m.toml",
+        &[(3, 12, "base.material", "cannot read the material file ")],
+    ),
+    (
+        "bad_syntax.toml",
+        "bad_syntax.toml",
+        &[(2, 8, "", "TOML syntax: unclosed table, expected `]`")],
+    ),
+    (
+        "bad_types.toml",
+        "bad_types.toml",
+        &[
+            (2, 8, "name", "expected a string, found integer"),
+            (3, 15, "description", "expected a string, found array"),
+            (
+                4,
+                1,
+                "colour",
+                "unknown key; expected one of: name, description, params",
+            ),
+            (5, 10, "params", "expected a table, found integer"),
+        ],
+    ),
+    (
+        "bad_params.toml",
+        "bad_params.toml",
+        &[
+            (
+                1,
+                1,
+                "name",
+                "missing: every material file names its material",
+            ),
+            (
+                4,
+                41,
+                "params.cell-radius.unit",
+                "this parameter's unit is `m`, not `Pa` (see `harness params`)",
+            ),
+            (
+                5,
+                27,
+                "params.shear-modulus.value",
+                "unit `um` does not fit this parameter (its unit is Pa)",
+            ),
+            (
+                6,
+                20,
+                "params.n-wall.value",
+                "parameter `n-wall`: `many` is not a non-negative integer",
+            ),
+            (
+                7,
+                1,
+                "params.cell-size",
+                "unknown parameter (see `harness params`)",
+            ),
+            (
+                8,
+                1,
+                "params.turgor",
+                "missing `source`: every parameter of a material has a value, its unit and its source",
+            ),
+            (
+                9,
+                57,
+                "params.viscosity.colour",
+                "unknown key; expected one of: value, unit, source, note",
+            ),
+            (10, 1, "params.cell_radius", "`cell-radius` is set twice"),
+            (
+                11,
+                14,
+                "params.pectin-gap",
+                "expected a table, found string",
+            ),
+            (
+                12,
+                28,
+                "params.wall-thickness.value",
+                "expected a number, string or boolean, found array",
+            ),
+            (
+                12,
+                40,
+                "params.wall-thickness.unit",
+                "expected a string, found integer",
+            ),
+            (
+                12,
+                52,
+                "params.wall-thickness.source",
+                "expected a string, found integer",
+            ),
+            (
+                12,
+                62,
+                "params.wall-thickness.note",
+                "expected a string, found boolean",
+            ),
+        ],
+    ),
+];
+
+#[test]
+fn each_bad_material_is_reported_in_its_file_at_its_key_line_and_column() {
+    let mut problems = Vec::new();
+    for (material, file, expected) in BAD_MATERIALS {
+        let diags = material_diags(material);
+        problems.extend(check(material, &diags, expected));
+        let path = materials_dir().join(file);
+        for d in &diags {
+            assert_eq!(d.file, path, "{material}: {d}");
+            assert!(
+                d.to_string()
+                    .starts_with(&format!("{}:{}:{}: ", path.display(), d.line, d.col)),
+                "{d}"
+            );
+        }
+    }
+    // and no bad material of the folder is left out of the table
+    let mut listed: Vec<&str> = BAD_MATERIALS.iter().map(|(m, _, _)| *m).collect();
+    listed.retain(|m| materials_dir().join(m).exists());
+    listed.sort();
+    let mut on_disk: Vec<String> = std::fs::read_dir(materials_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("bad_"))
+        .collect();
+    on_disk.sort();
+    if on_disk != listed {
+        problems.push(format!(
+            "every bad_*.toml of tests/fixtures/materials/ is in BAD_MATERIALS, once: on disk \
+             {on_disk:?}, in BAD_MATERIALS {listed:?}"
+        ));
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn a_bad_material_is_status_2_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let (manifest, out) = (dir.path().join("m.toml"), dir.path().join("runs"));
+    std::fs::copy(
+        materials_dir().join("bad_params.toml"),
+        dir.path().join("mine.toml"),
+    )
+    .unwrap();
+    std::fs::write(&manifest, material_manifest("mine.toml")).unwrap();
+    for verb in ["expand", "run"] {
+        let o = crate::binary::harness()
+            .args([verb.as_ref(), manifest.as_os_str(), "--out".as_ref()])
+            .arg(&out)
+            .output()
+            .unwrap();
+        crate::binary::assert_exit(&o, 2, verb);
+        let said = crate::binary::stderr(&o);
+        let at = format!(
+            "{}:4:41: `params.cell-radius.unit`",
+            dir.path().join("mine.toml").display()
+        );
+        assert!(said.contains(&at), "{verb}: {said}");
+        assert!(!out.exists(), "{verb} wrote {}", out.display());
+    }
+}
+
 /// How an error site is reached.
 enum Reach {
     /// By these diagnostics of `BAD` (or of the built manifests above): (key, message fragment),
@@ -830,13 +1027,49 @@ const SITES: &[(&str, &str, &str, Reach)] = &[
             ("grid.*", "unknown key"),
         ]),
     ),
-    ("raw.rs", "parse", "TOML syntax", By(&[("", "TOML syntax")])),
+    (
+        "raw.rs",
+        "document",
+        "TOML syntax",
+        By(&[("", "TOML syntax")]),
+    ),
     // mod.rs: the file itself
     (
         "mod.rs",
         "load",
         "cannot read the manifest",
         By(&[("", "cannot read the manifest")]),
+    ),
+    // material.rs: a material file (a missing one is resolve.rs's)
+    (
+        "material.rs",
+        "read",
+        "missing: every material file names its material",
+        By(&[("name", "missing: every material file names its material")]),
+    ),
+    (
+        "material.rs",
+        "read",
+        "unknown parameter (see `harness params`)",
+        By(&[("params.*", "unknown parameter (see `harness params`)")]),
+    ),
+    (
+        "material.rs",
+        "read",
+        "is set twice",
+        By(&[("params.*", "`cell-radius` is set twice")]),
+    ),
+    (
+        "material.rs",
+        "read",
+        "this parameter's unit is",
+        By(&[("params.*.unit", "this parameter's unit is `m`, not `Pa`")]),
+    ),
+    (
+        "material.rs",
+        "entries_of",
+        "missing `{field}`",
+        By(&[("params.*", "missing `source`")]),
     ),
     // resolve.rs: the runs
     (
@@ -897,6 +1130,12 @@ const SITES: &[(&str, &str, &str, Reach)] = &[
         "experiment_name",
         "use letters, digits",
         By(&[("name", "use letters, digits")]),
+    ),
+    (
+        "resolve.rs",
+        "material_of",
+        "cannot read the material file",
+        By(&[("base.material", "cannot read the material file")]),
     ),
     (
         "resolve.rs",
@@ -1216,6 +1455,7 @@ fn every_diagnostic() -> Vec<Diag> {
         .collect();
     all.extend(twice_named_case());
     all.extend(unreadable());
+    all.extend(BAD_MATERIALS.iter().flat_map(|(m, _, _)| material_diags(m)));
     all
 }
 

@@ -1,9 +1,11 @@
 //! Experiment manifests (TOML): file -> typed, validated experiment -> grid of runs with
 //! canonical ids. Checked in two layers: `raw` mirrors the file and rejects unknown keys and
 //! wrong types (every problem, with line and column), `resolve` turns it into runs in SI units
-//! and applies the cross-field rules. Nothing is simulated until the whole grid validates.
+//! and applies the cross-field rules. Nothing is simulated until the whole grid validates. A
+//! manifest's material is a file of parameter values (`material`), checked the same way.
 
 pub mod id;
+pub mod material;
 pub mod raw;
 pub mod resolve;
 pub mod spec;

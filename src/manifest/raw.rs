@@ -76,21 +76,47 @@ pub struct RawManifest {
     pub exclude: Vec<At<Entries>>,
 }
 
-struct Walker<'a> {
+/// Walks a TOML file's tables (a manifest's here, a material's in material.rs), collecting its
+/// problems, each at its line and column.
+pub(super) struct Walker<'a> {
     file: &'a Path,
     text: &'a str,
-    diags: Vec<Diag>,
+    pub(super) diags: Vec<Diag>,
 }
 
 type SpannedValue<'i> = toml::Spanned<DeValue<'i>>;
 
 impl<'a> Walker<'a> {
-    fn at<T>(&self, v: T, span: std::ops::Range<usize>) -> At<T> {
+    pub(super) fn new(file: &'a Path, text: &'a str) -> Walker<'a> {
+        Walker {
+            file,
+            text,
+            diags: Vec::new(),
+        }
+    }
+
+    /// The file's top table, or None when it is not TOML (each syntax error reported: the one
+    /// thing that stops a walk).
+    pub(super) fn document(&mut self) -> Option<toml::Spanned<DeTable<'a>>> {
+        let (doc, errors) = DeTable::parse_recoverable(self.text);
+        for e in &errors {
+            let span = e.span().unwrap_or(0..0);
+            self.err(span, "", format!("TOML syntax: {}", e.message()));
+        }
+        errors.is_empty().then_some(doc)
+    }
+
+    pub(super) fn at<T>(&self, v: T, span: std::ops::Range<usize>) -> At<T> {
         let (line, col) = line_col(self.text, span.start);
         At { v, line, col }
     }
 
-    fn err(&mut self, span: std::ops::Range<usize>, key: &str, message: impl Into<String>) {
+    pub(super) fn err(
+        &mut self,
+        span: std::ops::Range<usize>,
+        key: &str,
+        message: impl Into<String>,
+    ) {
         let (line, col) = line_col(self.text, span.start);
         self.diags.push(Diag {
             file: self.file.to_path_buf(),
@@ -101,7 +127,11 @@ impl<'a> Walker<'a> {
         });
     }
 
-    fn table<'t, 'i>(&mut self, v: &'t SpannedValue<'i>, key: &str) -> Option<&'t DeTable<'i>> {
+    pub(super) fn table<'t, 'i>(
+        &mut self,
+        v: &'t SpannedValue<'i>,
+        key: &str,
+    ) -> Option<&'t DeTable<'i>> {
         match v.get_ref() {
             DeValue::Table(t) => Some(t),
             other => {
@@ -115,7 +145,7 @@ impl<'a> Walker<'a> {
         }
     }
 
-    fn string(&mut self, v: &SpannedValue, key: &str) -> Option<At<String>> {
+    pub(super) fn string(&mut self, v: &SpannedValue, key: &str) -> Option<At<String>> {
         match v.get_ref() {
             DeValue::String(s) => Some(self.at(s.to_string(), v.span())),
             other => {
@@ -129,7 +159,7 @@ impl<'a> Walker<'a> {
         }
     }
 
-    fn scalar(&mut self, v: &SpannedValue, key: &str) -> Option<At<RawValue>> {
+    pub(super) fn scalar(&mut self, v: &SpannedValue, key: &str) -> Option<At<RawValue>> {
         let raw = match v.get_ref() {
             DeValue::Integer(i) => {
                 let text = i.as_str().replace('_', "");
@@ -336,7 +366,12 @@ impl<'a> Walker<'a> {
         }
     }
 
-    fn unknown(&mut self, k: &toml::Spanned<toml::de::DeString>, prefix: &str, allowed: &[&str]) {
+    pub(super) fn unknown(
+        &mut self,
+        k: &toml::Spanned<toml::de::DeString>,
+        prefix: &str,
+        allowed: &[&str],
+    ) {
         let key = if prefix.is_empty() {
             k.get_ref().to_string()
         } else {
@@ -354,19 +389,10 @@ impl<'a> Walker<'a> {
 /// struct holds what could be read, so layer two can report its problems too). A TOML syntax
 /// error is the only thing that stops it.
 pub fn parse(file: &Path, text: &str) -> Result<(RawManifest, Vec<Diag>), Vec<Diag>> {
-    let mut w = Walker {
-        file,
-        text,
-        diags: Vec::new(),
-    };
-    let (doc, errors) = DeTable::parse_recoverable(text);
-    for e in &errors {
-        let span = e.span().unwrap_or(0..0);
-        w.err(span, "", format!("TOML syntax: {}", e.message()));
-    }
-    if !errors.is_empty() {
+    let mut w = Walker::new(file, text);
+    let Some(doc) = w.document() else {
         return Err(w.diags);
-    }
+    };
     let mut m = RawManifest::default();
     const TOP: &[&str] = &["name", "description", "base", "recording", "grid"];
     for (k, v) in doc.get_ref() {

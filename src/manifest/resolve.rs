@@ -5,19 +5,20 @@
 
 use super::raw::{Axes, RawManifest, RawValue};
 use super::spec::{Experiment, FrameField, FrameTime, Material, Protocol, Recording, RunSpec};
-use super::{At, Diag, id};
+use super::{At, Diag, id, material};
 use crate::model::params::Params;
 use crate::scene::Scene;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-struct Ctx<'a> {
-    file: &'a Path,
-    diags: Vec<Diag>,
+/// The file being checked (a manifest, or a material file it names) and its problems so far.
+pub(super) struct Ctx<'a> {
+    pub(super) file: &'a Path,
+    pub(super) diags: Vec<Diag>,
 }
 
 impl Ctx<'_> {
-    fn err<T>(&mut self, at: &At<T>, key: &str, message: impl Into<String>) {
+    pub(super) fn err<T>(&mut self, at: &At<T>, key: &str, message: impl Into<String>) {
         self.diags.push(Diag {
             file: self.file.to_path_buf(),
             line: at.line,
@@ -72,7 +73,7 @@ fn value_text(v: &RawValue, unit: &str) -> Result<String, String> {
     })
 }
 
-fn param_info(key: &str) -> Option<crate::model::params::ParamInfo> {
+pub(super) fn param_info(key: &str) -> Option<crate::model::params::ParamInfo> {
     let norm = key.replace('_', "-");
     Params::info().into_iter().find(|i| i.key == norm)
 }
@@ -287,15 +288,9 @@ fn base_run(c: &mut Ctx, m: &RawManifest) -> Base {
         Protocol::NAMES,
         "",
     )];
-    let material = Material::ALL[choose(
-        c,
-        &m.material,
-        "base.material",
-        "material",
-        Material::NAMES,
-        "; only `apple` has published parameters (docs/model.md 4.5)",
-    )];
+    // the defaults, then the material's values, then the manifest's (its axes and cases last)
     let mut params = Params::default();
+    let material = material_of(c, &m.material, &mut params);
     for (k, v) in &m.params {
         apply(c, &mut params, k, v, "base.params");
     }
@@ -317,6 +312,51 @@ fn base_run(c: &mut Ctx, m: &RawManifest) -> Base {
         params,
         recording,
     }
+}
+
+/// `base.material`: a built-in material (apple when absent) or a user's file ending in `.toml`,
+/// its path relative to the manifest's folder; sets the parameters it sets on `p`. A problem in
+/// the material file is reported in that file.
+fn material_of(c: &mut Ctx, field: &Option<At<String>>, p: &mut Params) -> Material {
+    let (material, file, text) = match field {
+        Some(f) if f.v.ends_with(".toml") => {
+            let path = c.file.parent().unwrap_or(Path::new("")).join(&f.v);
+            match std::fs::read_to_string(&path) {
+                Ok(text) => (Material::named(&f.v), path, text),
+                Err(e) => {
+                    c.err(
+                        f,
+                        "base.material",
+                        format!("cannot read the material file {}: {e}", path.display()),
+                    );
+                    return Material::named(&f.v);
+                }
+            }
+        }
+        _ => {
+            let names: Vec<&str> = material::BUILT_IN.iter().map(|(n, _)| *n).collect();
+            let (name, text) = material::BUILT_IN[choose(
+                c,
+                field,
+                "base.material",
+                "material",
+                &names,
+                ", or a material file ending in `.toml`; only `apple` has published parameters \
+                 (docs/model.md 4.5)",
+            )];
+            let path = PathBuf::from(format!("data/materials/{name}.toml"));
+            (Material::named(name), path, text.to_string())
+        }
+    };
+    match material::read(&file, &text) {
+        Ok(read) => {
+            for (k, v) in &read.params {
+                p.set(k, v).expect("material::read checked the value");
+            }
+        }
+        Err(d) => c.diags.extend(d),
+    }
+    material
 }
 
 /// `recording.frames`: "start", "end" or a time >= 0.
@@ -554,7 +594,7 @@ fn case_entry(
 }
 
 /// The canonical text of a manifest value of parameter `info` (as `Params::get` gives it back).
-fn canonical(
+pub(super) fn canonical(
     c: &mut Ctx,
     info: crate::model::params::ParamInfo,
     v: &At<RawValue>,
@@ -758,11 +798,11 @@ fn run_of(
         c.err(place, "grid", format!("in the run {label}: {e}"));
     }
     RunSpec {
-        id: id::run_id(scene, protocol, base.material, &p, &base.recording),
+        id: id::run_id(scene, protocol, base.material.clone(), &p, &base.recording),
         label: label.to_string(),
         scene,
         protocol,
-        material: base.material,
+        material: base.material.clone(),
         params: p,
         recording: base.recording.clone(),
         varying: Vec::new(),
@@ -774,9 +814,9 @@ impl RunSpec {
     /// A one-run experiment's run of a given scene and protocol (`harness simulate`), labelled
     /// "base".
     pub fn base(params: Params, scene: Scene, protocol: Protocol, recording: Recording) -> RunSpec {
-        let material = Material::Apple;
+        let material = Material::apple();
         RunSpec {
-            id: id::run_id(scene, protocol, material, &params, &recording),
+            id: id::run_id(scene, protocol, material.clone(), &params, &recording),
             label: "base".into(),
             scene,
             protocol,

@@ -1,6 +1,6 @@
 //! What one run of a grid is: its scene, protocol, material, parameters and recording, with its
 //! canonical id (id.rs; resolve.rs makes runs); and the experiment, the runs of one manifest. The words of every enum come from
-//! one list each (`named_enum!`).
+//! one list each (`named_enum!`); a material is data (material.rs).
 
 use crate::model::params::Params;
 use crate::named::named_enum;
@@ -17,11 +17,34 @@ named_enum! {
     }
 }
 
-named_enum! {
-    /// The parameter set a run starts from (docs/model.md 4.1; apple is the only published one).
-    pub enum Material {
-        /// The seed's Table 1 apple cell: the parameters' defaults.
-        Apple = "apple",
+/// The parameter set a run starts from (material.rs reads it), by the name its run id and records
+/// give it: a built-in material's (data/materials/<name>.toml; `apple`, the seed's Table 1, is the
+/// only published one, docs/model.md 4.5) or, for a user's file, its path as the manifest writes
+/// it (ending in `.toml`, so it never reads as a built-in name, and a run from it never has a
+/// built-in's id).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Material {
+    name: String,
+}
+
+impl Material {
+    pub fn named(name: &str) -> Material {
+        Material { name: name.into() }
+    }
+
+    /// The seed's apple cell, whose values are the parameters' defaults.
+    pub fn apple() -> Material {
+        Material::named("apple")
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+}
+
+impl std::fmt::Display for Material {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name)
     }
 }
 
