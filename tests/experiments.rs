@@ -12,7 +12,9 @@ fn tiny(r: &RunSpec) -> cellsph::model::params::Params {
     let mut p = r.params.clone();
     p.n_wall = 200;
     p.n_fluid = 250;
-    p.smoothing_length_m = 13e-6;
+    // 200 / 250 particles in the 75 um cell want h = 13 um; a cell of another radius (the cells
+    // manifest) the same h relative to its size, so its fluid has the same neighbour count
+    p.smoothing_length_m = 13e-6 * (p.cell_radius_m / 75e-6);
     p.lj_resolution_scaling = true;
     p.relax_time_s = 0.5e-6;
     p.min_time_s = 0.5e-6;
@@ -36,8 +38,8 @@ fn expected_status(manifest: &str, label: &str) -> Option<&'static str> {
         // Every other sampled run is one the committed reports show done at the paper's
         // resolution (reports/<manifest>/README.md), and the smoke run stops at X/X0 = 0.95,
         // before any of the driest states where the ablations without WC or WB fail.
-        ("ablation", "fluid-tension=allow wc-seed=1 ablation=full")
-        | ("ablation", "fluid-tension=clamp wc-seed=3 ablation=no-wc-no-wb")
+        ("ablation", "artificial-stress=0e0 fluid-tension=allow wc-seed=1 ablation=full")
+        | ("ablation", "artificial-stress=2e-1 fluid-tension=allow wc-seed=3 ablation=no-wc-no-wb")
         | ("aggregates", "scene=single wc-seed=1")
         | ("aggregates", "scene=quad wc-seed=3")
         | ("aggregates", "scene=pair wc-seed=1")
@@ -55,6 +57,10 @@ fn expected_status(manifest: &str, label: &str) -> Option<&'static str> {
         )
         | ("smoothing-length", "kernel-gradient=standard smoothing-length=5.6e-6")
         | ("smoothing-length", "kernel-gradient=renormalised smoothing-length=8.8e-6")
+        // The cells manifest's first run leaks at the paper's resolution (escape at 27.6 us,
+        // reports/cells), long after the smoke run's 1 us of inflation; its last is done there.
+        | ("cells", "cell-radius=4.4e-5 fluid-mass=3.568e-10 lj-attraction=1e-11 lj-repulsion=5e-12 n-fluid=507 n-wall=711 osmotic-pressure=3.23e5 shear-modulus=1.72e7 turgor=3.23e5 wall-mass=3.568e-11")
+        | ("cells", "cell-radius=1.14e-4 fluid-mass=6.206e-9 lj-attraction=1.18e-11 lj-repulsion=5.9e-12 n-fluid=11901 n-wall=4776 osmotic-pressure=2.36e5 shear-modulus=8.9e6 turgor=2.36e5 wall-mass=6.206e-10")
         | ("stability", "case=bending-x100")
         | ("stability", "case=quad-dry-0-1") => "done",
         _ => return None,
@@ -78,6 +84,7 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
         "smoothing-length",
         "resolution",
         "permeability",
+        "cells",
     ] {
         assert!(
             files.iter().any(|f| f.file_stem().unwrap() == name),
@@ -116,6 +123,6 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
             );
         }
     }
-    // the sample of the seven manifests: first, last, and one per scene and protocol
-    assert_eq!(checked, 16, "sampled runs");
+    // the sample of the eight manifests: first, last, and one per scene and protocol
+    assert_eq!(checked, 18, "sampled runs");
 }
