@@ -1,4 +1,4 @@
-//! `harness report` on recorded-looking fixtures (issue 20): the real ablation manifest (6 variants
+//! `harness report` on recorded-looking fixtures (issue 20): the real ablation manifest (8 variants
 //! x 3 contraction-field seeds, some runs ending early) and the resolution manifest (a numeric
 //! sweep in four modes), with their plan written by the runner and states and run.json made up.
 //! The README.md tables are pinned to golden files (the plots may change, the tables not), and the
@@ -337,7 +337,7 @@ fn the_fixture_charts_pool_seeds_and_show_every_legend_entry_whole() {
         .collect();
     assert_eq!(
         svgs.len(),
-        16,
+        17,
         "{:?}",
         svgs.iter().map(|(n, _)| n).collect::<Vec<_>>()
     );
@@ -367,11 +367,11 @@ fn the_fixture_charts_pool_seeds_and_show_every_legend_entry_whole() {
     ] {
         let name = format!("ablation/{measure}_vs_dryness.svg");
         let svg = String::from_utf8(files[&name].clone()).unwrap();
-        // 6 variants x 3 seeds: one line and one band per variant
-        assert_eq!(svg.matches("<polyline").count(), 6, "{name}");
-        assert_eq!(svg.matches("<polygon class=\"band\"").count(), 6, "{name}");
+        // 8 variants x 3 seeds: one line and one band per variant
+        assert_eq!(svg.matches("<polyline").count(), 8, "{name}");
+        assert_eq!(svg.matches("<polygon class=\"band\"").count(), 8, "{name}");
         let (labels, _) = legend(&svg);
-        assert_eq!(labels.len(), 8, "{name}: 6 variants, 2 sources: {labels:?}");
+        assert_eq!(labels.len(), 10, "{name}: 8 variants, 2 sources: {labels:?}");
         assert!(
             labels.iter().all(|(_, l)| !l.contains("wc-seed")),
             "{labels:?}"
