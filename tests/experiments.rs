@@ -58,9 +58,9 @@ fn expected_status(manifest: &str, label: &str) -> Option<&'static str> {
         | ("smoothing-length", "kernel-gradient=standard smoothing-length=5.6e-6")
         | ("smoothing-length", "kernel-gradient=renormalised smoothing-length=8.8e-6")
         // The cells manifest's first run leaks at the paper's resolution (escape at 27.6 us,
-        // reports/cells), long after the smoke run's 1 us of inflation; its last is done there.
-        | ("cells", "cell-radius=4.4e-5 fluid-mass=3.568e-10 lj-attraction=1e-11 lj-repulsion=5e-12 n-fluid=507 n-wall=711 osmotic-pressure=3.23e5 shear-modulus=1.72e7 turgor=3.23e5 wall-mass=3.568e-11")
-        | ("cells", "cell-radius=1.14e-4 fluid-mass=6.206e-9 lj-attraction=1.18e-11 lj-repulsion=5.9e-12 n-fluid=11901 n-wall=4776 osmotic-pressure=2.36e5 shear-modulus=8.9e6 turgor=2.36e5 wall-mass=6.206e-10")
+        // reports/cells), long after the smoke run's 1 us of inflation.
+        | ("cells", "cell-radius=4.4e-5 fluid-mass=3.568e-10 lj-attraction=1e-11 lj-repulsion=5e-12 n-fluid=507 n-wall=711 osmotic-pressure=3.23e5 shear-modulus=1.72e7 turgor=3.23e5 wall-fluid-r0=1e0 wall-mass=3.568e-11")
+        | ("cells", "cell-radius=1.14e-4 fluid-mass=6.206e-9 lj-attraction=1.18e-11 lj-repulsion=5.9e-12 n-fluid=11901 n-wall=4776 osmotic-pressure=2.36e5 shear-modulus=8.9e6 turgor=2.36e5 wall-fluid-r0=1.064e0 wall-mass=6.206e-10")
         | ("stability", "case=bending-x100")
         | ("stability", "case=quad-dry-0-1") => "done",
         _ => return None,
