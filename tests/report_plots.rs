@@ -371,7 +371,11 @@ fn the_fixture_charts_pool_seeds_and_show_every_legend_entry_whole() {
         assert_eq!(svg.matches("<polyline").count(), 8, "{name}");
         assert_eq!(svg.matches("<polygon class=\"band\"").count(), 8, "{name}");
         let (labels, _) = legend(&svg);
-        assert_eq!(labels.len(), 10, "{name}: 8 variants, 2 sources: {labels:?}");
+        assert_eq!(
+            labels.len(),
+            10,
+            "{name}: 8 variants, 2 sources: {labels:?}"
+        );
         assert!(
             labels.iter().all(|(_, l)| !l.contains("wc-seed")),
             "{labels:?}"
