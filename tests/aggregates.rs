@@ -303,8 +303,12 @@ fn a_coarse_pair_slipping_through_each_other_ends_unstable() {
     // the 200-particle walls slip through each other once the cells press together (the set-up
     // warns that r_0c is below 1.4 x the mesh-hole circumradius): the monitor ends the drying run
     // in a dryness state, keeping every state measured before it
-    let r = small_drying_with(Scene::Pair, "0.8, 0.5", |_| {});
-    assert_eq!(r.status().name(), "unstable");
+    // (with h grown by the inflation, `h-update-start = relaxation`: from the fresh state on, h
+    // stays smaller and the pair keeps apart down to X/X0 = 0.3, a scene for another test)
+    let r = small_drying_with(Scene::Pair, "0.8, 0.5", |p| {
+        p.h_update_start = cellsph::model::params::HUpdateStart::Relaxation
+    });
+    assert_eq!(r.status().name(), "unstable", "{:?}", r.reason());
     match &r.outcome.status {
         cellsph::model::inflation::Status::Unstable {
             monitor,

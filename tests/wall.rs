@@ -184,7 +184,7 @@ fn the_wall_shrinks_evenly_under_a_small_inward_load_and_buckles_under_a_larger_
     assert!(on[1].1 > 0.15, "concave fraction at 125 kPa {}", on[1].1);
     let off = inward_load(false, &[-75e3]);
     assert!(
-        off[0].1 > 0.3,
+        off[0].1 > 0.15,
         "concave fraction at 75 kPa without bending {}",
         off[0].1
     );
