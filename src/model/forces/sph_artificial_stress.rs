@@ -60,6 +60,8 @@ impl ForceTerm for SphArtificialStress {
         // a fluid with no particle in tension feels nothing: skip the pass
         if r.iter().any(|&v| v > 0.0) {
             let s = self.spacing_over_h;
+            // W(dp_ij, h_ij): once for a uniform h, per pair otherwise (dp follows h_ij)
+            let w_dp_uniform = uniform.map(|inv_h| k.w_inv(s / inv_h, inv_h));
             gather(&mut out.fluid, |i| {
                 let mut acc = DVec3::ZERO;
                 for &j in ff.of(i) {
@@ -71,7 +73,8 @@ impl ForceTerm for SphArtificialStress {
                     let d = x[i] - x[j];
                     let dist = d.length();
                     let inv_h = uniform.unwrap_or_else(|| 2.0 / (h[i] + h[j]));
-                    let fij = k.w_inv(dist, inv_h) / k.w_inv(s / inv_h, inv_h);
+                    let w_dp = w_dp_uniform.unwrap_or_else(|| k.w_inv(s / inv_h, inv_h));
+                    let fij = k.w_inv(dist, inv_h) / w_dp;
                     let g = k.dw_over_r(dist, inv_h);
                     acc -= (m[j] * rij * fij.powi(self.exponent) * g) * d;
                 }
@@ -95,9 +98,10 @@ mod tests {
     use crate::model::topology::WallTopology;
     use crate::model::verlet::Neighbourhood;
 
-    /// A free cubic block of n^3 fluid particles on a lattice of spacing dx (jittered by 1 %), its
-    /// reference density 5 % above the lattice's bulk density, so the whole block starts in
-    /// uniform tension of about -0.05 K; h = dx / 1.117 as in the paper's cell (docs/model.md
+    /// A free cubic block of n^3 fluid particles on a lattice of spacing dx (jittered by up to 1 %),
+    /// its reference density `rho0_over_lattice` x the lattice's bulk density (above 1: the block
+    /// starts in tension); with `pressure` the pressure-viscosity pass, with eps > 0 the artificial
+    /// stress. h = dx / 1.117 as in the paper's cell (docs/model.md
     /// 2.4.1), where the cubic spline's W'' > 0 at the lattice distance (q > 2/3: Swegle's
     /// criterion for the tensile instability).
     fn tension_block(n: usize, eps: f64, rho0_over_lattice: f64, pressure: bool) -> System {
