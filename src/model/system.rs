@@ -76,7 +76,56 @@ pub struct System {
     pub triangle_area: Vec<f64>,
 }
 
+/// What a system of fluid between held boundary particles needs to be built: no wall mechanics,
+/// no flux, h fixed at `h` (the dam break's tank, the test blocks of the SPH terms).
+pub struct FixedWallSystem {
+    pub state: State,
+    pub nb: Neighbourhood,
+    pub terms: Vec<Box<dyn ForceTerm>>,
+    pub kernel: Kernel,
+    pub dt: f64,
+    pub eos: sph::Eos,
+    pub h: f64,
+    /// The boundary particles' LJ r_0 [m].
+    pub r0_wall_fluid: f64,
+}
+
 impl System {
+    /// A [`FixedWallSystem`] with its first evaluation done.
+    pub fn with_fixed_walls(b: FixedWallSystem) -> System {
+        let (nw, nf) = (b.state.wall.x.len(), b.state.fluid.x.len());
+        let mut sys = System {
+            state: b.state,
+            topo: WallTopology {
+                cell_triangles: std::iter::once(0..0).collect(),
+                ..Default::default()
+            },
+            nb: b.nb,
+            terms: b.terms,
+            forces: Forces::zeros(nw, nf),
+            kernel: b.kernel,
+            x_over_x0: 1.0,
+            dt: b.dt,
+            eos: b.eos,
+            h0: b.h,
+            h_update: HUpdate::Off,
+            kernel_gradient: KernelGradient::Standard,
+            flux: Vec::new(),
+            mean_pressure: vec![0.0],
+            wall_area: vec![0.0],
+            spring_constant: 0.0,
+            rest_length_beta: 0.0,
+            r0_wall_fluid: b.r0_wall_fluid,
+            uniform_inv_h: None,
+            wall_fixed: true,
+            damping_split: None,
+            triangle_area: Vec::new(),
+            profile: None,
+        };
+        sys.evaluate();
+        sys
+    }
+
     pub fn ctx(&self) -> Ctx<'_> {
         Ctx {
             state: &self.state,

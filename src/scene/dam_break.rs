@@ -18,18 +18,17 @@
 //! enter the density, so the fluid next to the walls and the free surface starts under-dense and
 //! the clamp holds its pressure at zero. Particles are stored in Morton order.
 
+use crate::model::forces::ForceTerm;
 use crate::model::forces::gravity::Gravity;
 use crate::model::forces::lj_form::LjForm;
 use crate::model::forces::lj_repulsion::LjRepulsion;
 use crate::model::forces::sph_fluid::SphPressureViscosity;
-use crate::model::forces::{ForceTerm, Forces};
 use crate::model::kernel::Kernel;
 use crate::model::morton;
-use crate::model::params::{HUpdate, KernelKind};
+use crate::model::params::KernelKind;
 use crate::model::sph::Eos;
 use crate::model::state::{CellRange, FluidState, State, WallState};
-use crate::model::system::System;
-use crate::model::topology::WallTopology;
+use crate::model::system::{FixedWallSystem, System};
 use crate::model::verlet::Neighbourhood;
 use glam::DVec3;
 
@@ -139,41 +138,20 @@ impl DamBreak {
                 g: DVec3::new(0.0, -G, 0.0),
             }),
         ];
-        let topo = WallTopology {
-            cell_triangles: std::iter::once(0..0).collect(),
-            ..Default::default()
-        };
         let mut nb = Neighbourhood::new(true, true, dx, self.skin_h * h);
         nb.walls_fixed = true;
-        let mut sys = System {
+        System::with_fixed_walls(FixedWallSystem {
             state,
-            topo,
             nb,
             terms,
-            forces: Forces::zeros(nw, nf),
             kernel,
-            x_over_x0: 1.0,
             dt: self.dt(),
             eos: Eos::Tait {
                 b: RHO0 * c0 * c0 / 7.0,
                 gamma: 7,
             },
-            h0: h,
-            h_update: HUpdate::Off,
-            kernel_gradient: crate::model::params::KernelGradient::Standard,
-            flux: Vec::new(),
-            mean_pressure: vec![0.0],
-            wall_area: vec![0.0],
-            spring_constant: 0.0,
-            rest_length_beta: 0.0,
+            h,
             r0_wall_fluid: dx,
-            uniform_inv_h: None,
-            wall_fixed: true,
-            damping_split: None,
-            triangle_area: Vec::new(),
-            profile: None,
-        };
-        sys.evaluate();
-        sys
+        })
     }
 }

@@ -90,12 +90,11 @@ mod tests {
     use super::*;
     use crate::model::forces::sph_fluid::SphPressureViscosity;
     use crate::model::kernel::Kernel;
-    use crate::model::params::{HUpdate, KernelGradient, KernelKind};
+    use crate::model::params::KernelKind;
     use crate::model::rng::SplitMix64;
     use crate::model::sph::Eos;
     use crate::model::state::{CellRange, FluidState, State, WallState};
-    use crate::model::system::System;
-    use crate::model::topology::WallTopology;
+    use crate::model::system::{FixedWallSystem, System};
     use crate::model::verlet::Neighbourhood;
 
     /// A free cubic block of n^3 fluid particles on a lattice of spacing dx (jittered by up to 1 %),
@@ -153,36 +152,16 @@ mod tests {
         }
         let mut nb = Neighbourhood::new(true, false, 0.0, 0.3 * h);
         nb.walls_fixed = true;
-        let mut sys = System {
+        System::with_fixed_walls(FixedWallSystem {
             state,
-            topo: WallTopology {
-                cell_triangles: std::iter::once(0..0).collect(),
-                ..Default::default()
-            },
             nb,
             terms,
-            forces: Forces::zeros(0, nf),
             kernel,
-            x_over_x0: 1.0,
             dt: 4e-9,
             eos: Eos::Linear { k },
-            h0: h,
-            h_update: HUpdate::Off,
-            kernel_gradient: KernelGradient::Standard,
-            flux: Vec::new(),
-            mean_pressure: vec![0.0],
-            wall_area: vec![0.0],
-            spring_constant: 0.0,
-            rest_length_beta: 0.0,
+            h,
             r0_wall_fluid: dx,
-            uniform_inv_h: None,
-            wall_fixed: true,
-            damping_split: None,
-            triangle_area: Vec::new(),
-            profile: None,
-        };
-        sys.evaluate();
-        sys
+        })
     }
 
     /// Each particle's nearest-neighbour distance over dx.
