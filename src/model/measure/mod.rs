@@ -2,6 +2,7 @@
 //! the fluid boundary radius, the hoop forces and the MCE (hoop.rs), and the projected
 //! silhouette's area and perimeter with D and R (silhouette.rs).
 
+pub mod convex_hull;
 pub mod hoop;
 pub mod morphometry;
 pub mod raster;

@@ -4,6 +4,7 @@
 //! has about 0.08), and the number of bonds that pass through a triangle of the same wall (a
 //! self-intersection; the wall-wall repulsion should keep it at 0).
 
+use super::convex_hull::hull_area;
 use crate::model::forces::wall_bending::{dihedral_angle, wrap_angle};
 use crate::model::neighbours::CellGrid;
 use glam::DVec3;
@@ -60,34 +61,6 @@ pub fn wrinkling(
         concave_fraction: concave as f64 / nd,
         self_intersections: self_intersections(x, tris, bonds),
     }
-}
-
-/// Area of the convex hull of `points` [m^2] (NaN if the hull cannot be built).
-pub fn hull_area(points: &[DVec3]) -> f64 {
-    // scaled to order 1 before the hull (its tolerances are absolute)
-    let c = points.iter().copied().sum::<DVec3>() / points.len().max(1) as f64;
-    let scale = points
-        .iter()
-        .map(|p| (*p - c).length())
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
-    let pts: Vec<Vec<f64>> = points
-        .iter()
-        .map(|p| {
-            let q = (*p - c) / scale;
-            vec![q.x, q.y, q.z]
-        })
-        .collect();
-    let Ok(hull) = chull::ConvexHullWrapper::try_new(&pts, None) else {
-        return f64::NAN;
-    };
-    let (v, idx) = hull.vertices_indices();
-    let p = |i: usize| DVec3::new(v[i][0], v[i][1], v[i][2]);
-    idx.chunks(3)
-        .map(|t| 0.5 * (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).length())
-        .sum::<f64>()
-        * scale
-        * scale
 }
 
 /// Number of bonds that pass through a triangle sharing none of their ends (Moller-Trumbore
