@@ -191,3 +191,48 @@ fn recorded_unstable_failed_and_stopped_runs_are_redone_only_with_retry_failed()
     }
     assert!(marked(&dir_of("fine")), "a done run is never redone");
 }
+
+#[test]
+fn two_runs_of_one_manifest_at_once_simulate_each_run_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = tiny(dir.path(), "[grid.product]\nwc-seed = [1, 2, 3, 4]\n");
+    let exp = plan(&m);
+    let out = dir.path().join("out");
+    let start = || {
+        harness()
+            .arg("run")
+            .arg(&m)
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet", "--threads", "1", "--jobs", "1"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    // both read the plan before either has finished a run: without the run locks each would
+    // simulate all four
+    let (a, b) = (start(), start());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    assert_exit(&a, 0, "the first harness run");
+    assert_exit(&b, 0, "the second harness run");
+    let done = |o: &std::process::Output| -> usize {
+        let err = stderr(o);
+        let n = err
+            .split(": ")
+            .nth(1)
+            .and_then(|s| s.split(' ').next())
+            .and_then(|s| s.parse().ok());
+        n.unwrap_or_else(|| panic!("no count of runs done in {err}"))
+    };
+    assert_eq!(
+        done(&a) + done(&b),
+        4,
+        "each run simulated once:\n{}\n{}",
+        stderr(&a),
+        stderr(&b)
+    );
+    for i in 0..4 {
+        assert_eq!(record(&run_dir(&out, &exp, i))["status"], "done");
+    }
+}

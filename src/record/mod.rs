@@ -3,6 +3,7 @@
 //! and a run's folder holds its records only once all of them are complete (`publish_dir`).
 
 pub mod frames;
+pub mod lock;
 pub mod provenance;
 pub mod rows;
 pub mod run_json;
@@ -101,7 +102,8 @@ pub const RUN_JSON: &str = "run.json";
 pub const RUNNING: &str = "running.json";
 
 /// Reads a run's state from its folder: its run.json if there is one (an unreadable one is
-/// `Unreadable`), else whether the process in its running.json is alive on this host.
+/// `Unreadable`), else whether a live process holds its lock (`lock.rs`, any host), else whether
+/// the process in its running.json is alive on this host (a binary from before the locks).
 pub fn run_state(dir: &Path) -> RunState {
     let record = dir.join(RUN_JSON);
     if record.exists() {
@@ -110,7 +112,11 @@ pub fn run_state(dir: &Path) -> RunState {
             Err(e) => RunState::Unreadable(e),
         };
     }
-    let Ok(running) = run_json::read::<Running>(&dir.join(RUNNING)) else {
+    let running = run_json::read::<Running>(&dir.join(RUNNING)).ok();
+    if lock::is_held(dir) {
+        return RunState::Running(running.map_or(0, |r| r.pid));
+    }
+    let Some(running) = running else {
         // no marker, or one cut short by a kill: nobody is running it
         return if dir.join(RUNNING).exists() {
             RunState::Interrupted
@@ -173,10 +179,12 @@ pub fn clear_dead_staging_in(dir: &Path, prefix: &str) -> std::io::Result<()> {
         let Some((id, pid)) = rest.split_once('.') else {
             continue;
         };
+        // a staging folder whose run's lock a live process holds (on any host) is in use
         if let Ok(pid) = pid.parse::<u32>()
             && is_run_id(id)
             && pid != std::process::id()
             && provenance::process_start(pid).is_none()
+            && !lock::is_held(&dir.join(format!("run_id={id}")))
         {
             std::fs::remove_dir_all(e.path())?;
         }

@@ -48,7 +48,8 @@ pub enum RunState {
     Pending,
     /// A process started it and is gone: it will be redone.
     Interrupted,
-    /// A live process on this host is running it (pid).
+    /// A live process is running it: it holds the run's lock (any host sharing the folder), or,
+    /// for a binary from before the locks, it is alive on this host. Its pid (0 if unknown).
     Running(u32),
     /// Its run.json exists but does not read as a record of this version (the reason): it is
     /// redone like an interrupted run.

@@ -3,6 +3,7 @@
 
 use super::execute::{self, Context, Execution};
 use crate::manifest::{Experiment, Protocol, RunSpec};
+use crate::record::lock::{self, Claim};
 use crate::record::schemas::{PLAN, param_kind};
 use crate::record::table::{ColumnDoc, Kind, Table};
 use crate::record::{self, RunState, RunStatus};
@@ -90,8 +91,11 @@ pub struct Report {
     pub budget_exceeded: usize,
     pub failed: usize,
     pub stopped: usize,
-    /// Already done (or recorded unstable/failed) before this invocation.
+    /// Already done (or recorded unstable/failed) before this invocation, or by another process
+    /// while it ran.
     pub skipped: usize,
+    /// Held by another live process when this invocation came to them (record/lock.rs).
+    pub held: usize,
     /// Runs this invocation simulated, with their outcome.
     pub ran: Vec<(String, String, RunStatus, Option<String>)>,
 }
@@ -102,34 +106,55 @@ impl Report {
     }
 }
 
-/// Which runs of the plan this invocation should simulate.
-pub fn select<'a>(exp: &'a Experiment, opts: &RunOptions) -> (Vec<&'a RunSpec>, usize) {
-    let mut todo = Vec::new();
-    let mut skipped = 0;
+/// Which runs of the plan this invocation should simulate, and how many it leaves because they
+/// are recorded (`skipped`) or another live process is simulating them (`held`).
+pub struct Selection<'a> {
+    pub todo: Vec<&'a RunSpec>,
+    pub skipped: usize,
+    pub held: usize,
+}
+
+pub fn select<'a>(exp: &'a Experiment, opts: &RunOptions) -> Selection<'a> {
+    let mut sel = Selection {
+        todo: Vec::new(),
+        skipped: 0,
+        held: 0,
+    };
     for r in &exp.runs {
         if !opts.only.is_empty() && !opts.only.iter().any(|o| r.id.starts_with(o.as_str())) {
             continue;
         }
         let dir = record::run_dir(&opts.out, &exp.name, &r.id);
         match record::run_state(&dir) {
-            RunState::Ended(RunStatus::Done, _) => skipped += 1,
-            RunState::Ended(..) if !opts.retry_failed => skipped += 1,
-            RunState::Running(_) => skipped += 1,
-            RunState::Pending
-            | RunState::Interrupted
-            | RunState::Unreadable(_)
-            | RunState::Ended(..) => todo.push(r),
+            RunState::Running(_) => sel.held += 1,
+            st if wanted(&st, opts) => sel.todo.push(r),
+            _ => sel.skipped += 1,
         }
     }
-    (todo, skipped)
+    sel
+}
+
+/// Whether a run in `state` is one to simulate: not done, not running, and, unless
+/// `--retry-failed`, not recorded unstable or failed either.
+fn wanted(state: &RunState, opts: &RunOptions) -> bool {
+    match state {
+        RunState::Ended(RunStatus::Done, _) | RunState::Running(_) => false,
+        RunState::Ended(..) => opts.retry_failed,
+        RunState::Pending | RunState::Interrupted | RunState::Unreadable(_) => true,
+    }
 }
 
 pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Report> {
     write_plan(exp, &opts.out)?;
     record::clear_dead_staging(&opts.out, &exp.name)?;
-    let (todo, skipped) = select(exp, opts);
+    let Selection {
+        todo,
+        skipped,
+        held,
+    } = select(exp, opts);
     let report = Mutex::new(Report {
         skipped,
+        held,
         ..Default::default()
     });
     let multi = MultiProgress::with_draw_target(if opts.progress {
@@ -168,6 +193,41 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
                     }
                     let i = next.fetch_add(1, Ordering::SeqCst);
                     let Some(spec) = todo.get(i) else { break };
+                    // one owner per run: claim it, then look again, since another process may
+                    // have finished it after this one read the plan's states
+                    let dir = record::run_dir(&opts.out, &exp.name, &spec.id);
+                    let lock = match lock::claim(&dir) {
+                        Ok(Claim::Claimed(lock)) => lock,
+                        Ok(Claim::Held) => {
+                            overall.println(format!(
+                                "{} {}: another process is simulating it; skipped",
+                                spec.id, spec.label
+                            ));
+                            report.lock().expect("report").held += 1;
+                            overall.inc(1);
+                            continue;
+                        }
+                        Err(e) => {
+                            overall.println(format!("{} {}: failed ({e})", spec.id, spec.label));
+                            let mut r = report.lock().expect("report");
+                            r.failed += 1;
+                            r.ran.push((
+                                spec.id.clone(),
+                                spec.label.clone(),
+                                RunStatus::Failed,
+                                Some(e.to_string()),
+                            ));
+                            overall.inc(1);
+                            continue;
+                        }
+                    };
+                    if let st @ RunState::Ended(..) = record::run_state(&dir)
+                        && !wanted(&st, opts)
+                    {
+                        report.lock().expect("report").skipped += 1;
+                        overall.inc(1);
+                        continue;
+                    }
                     bar.set_prefix(format!("{} {}", &spec.id[..8], spec.label));
                     let total = spec.params.relax_time_s + spec.params.max_time_s;
                     // a drying run's bar moves through its states: the inflation, then one
@@ -198,6 +258,7 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
                         ));
                     };
                     let Execution { status, reason, .. } = execute::execute(&ctx, spec, &on_sample);
+                    drop(lock);
                     {
                         let mut r = report.lock().expect("report");
                         match status {

@@ -5,6 +5,7 @@
 use super::Error;
 use super::submission::{self, MANIFEST};
 use crate::manifest;
+use crate::record::lock::{self, Claim};
 use crate::record::{self, RunState, RunStatus, provenance};
 use crate::runner::execute::{self, Context};
 use std::path::{Path, PathBuf};
@@ -62,17 +63,20 @@ pub fn run_task(args: &TaskRef) -> Result<RunStatus, Error> {
         })?;
     let out = PathBuf::from(&index.out);
     let head = format!("{} {}", spec.id, spec.label);
-    match record::run_state(&record::run_dir(&out, &exp.name, &spec.id)) {
-        RunState::Ended(RunStatus::Done, _) => {
-            println!("{head}: already done, not simulated again");
-            return Ok(RunStatus::Done);
-        }
-        RunState::Running(pid) => {
+    let dir = record::run_dir(&out, &exp.name, &spec.id);
+    // one owner per run (record/lock.rs): held while it is simulated, released at exit
+    let _lock = match lock::claim(&dir).map_err(|e| Error::Failed(format!("{head}: {e}")))? {
+        Claim::Claimed(lock) => lock,
+        Claim::Held => {
             return Err(Error::Failed(format!(
-                "{head}: process {pid} on this host is simulating it"
+                "{head}: another process (on this or another host) is simulating it"
             )));
         }
-        _ => {}
+    };
+    // holding the lock, no one else runs it: only its record can stop this task now
+    if let RunState::Ended(RunStatus::Done, _) = record::run_state(&dir) {
+        println!("{head}: already done, not simulated again");
+        return Ok(RunStatus::Done);
     }
     let threads = env_number("SLURM_CPUS_PER_TASK").unwrap_or(1).max(1);
     println!(

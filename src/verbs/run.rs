@@ -26,8 +26,19 @@ pub fn run(args: RunArgs) -> Result<(), Error> {
     };
     let r = plan::run_experiment(&exp, &opts).map_err(|e| Error::Failed(e.to_string()))?;
     eprintln!(
-        "{}: {} done, {} unstable, {} budget exceeded, {} failed, {} stopped this time; {} already recorded",
-        exp.name, r.done, r.unstable, r.budget_exceeded, r.failed, r.stopped, r.skipped
+        "{}: {} done, {} unstable, {} budget exceeded, {} failed, {} stopped this time; {} already recorded{}",
+        exp.name,
+        r.done,
+        r.unstable,
+        r.budget_exceeded,
+        r.failed,
+        r.stopped,
+        r.skipped,
+        if r.held > 0 {
+            format!("; {} held by another process", r.held)
+        } else {
+            String::new()
+        }
     );
     if r.any_not_done() {
         Err(Error::NotDone)
