@@ -37,12 +37,19 @@ impl SteadyTest {
         self.samples.clear();
     }
 
+    /// Adds a sample and drops the oldest ones no longer needed: the window keeps the newest
+    /// sample at least `window` older than `s`, so that it spans the whole window whatever the
+    /// sampling interval. (Dropping every sample older than `window` left a span one interval
+    /// short of it whenever the window is not a whole number of intervals, e.g. 75 ns at
+    /// dt = 3 ns, and `full` never held: no state of such a run could become steady.) When the
+    /// window is a whole number of intervals, as at the default 4 ns x 25, this keeps exactly
+    /// the samples within the window, as before.
     pub fn push(&mut self, s: WindowSample) {
         self.samples.push_back(s);
         while self
             .samples
-            .front()
-            .is_some_and(|f| s.t - f.t > self.window * (1.0 + 1e-9))
+            .get(1)
+            .is_some_and(|g| s.t - g.t >= self.window * (1.0 - 1e-9))
         {
             self.samples.pop_front();
         }
@@ -142,5 +149,38 @@ mod tests {
             (if t < 2e-6 { 1.0 + t * 1e6 } else { 3.0 }, 0.0)
         });
         assert!(s.steady(None), "the early ramp has left the window");
+    }
+
+    #[test]
+    fn a_window_that_is_not_a_whole_number_of_sampling_intervals_fills() {
+        // 75 ns samples (dt = 3 ns, every 25 steps) in a 2 us window: 26.7 intervals
+        let mut s = SteadyTest::new(2e-6, 1e-4, 5e-3);
+        let mut spans = Vec::new();
+        for i in 0..=100 {
+            s.push(WindowSample {
+                t: i as f64 * 75e-9,
+                volume: 1.0,
+                rg: 1.0,
+                pressure: 2e5,
+            });
+            let span = s.samples.back().unwrap().t - s.samples.front().unwrap().t;
+            spans.push(span);
+        }
+        assert!(s.full() && s.steady(Some(2e5)));
+        // once full, the window spans at least 2 us and less than 2 us + one interval
+        for span in &spans[27..] {
+            assert!(*span >= 2e-6 && *span < 2e-6 + 75e-9, "{span}");
+        }
+        // at 100 ns samples it holds exactly the 21 samples 0..2 us back
+        let mut d = SteadyTest::new(2e-6, 1e-4, 5e-3);
+        for i in 0..=60 {
+            d.push(WindowSample {
+                t: i as f64 * 1e-7,
+                volume: 1.0,
+                rg: 1.0,
+                pressure: 0.0,
+            });
+        }
+        assert_eq!(d.samples.len(), 21);
     }
 }
