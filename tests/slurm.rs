@@ -918,3 +918,76 @@ fn slurm_shell_metacharacters_in_paths_and_labels_submit_and_run_without_executi
     );
     assert!(canaries(&[tmp.path(), &work, &sub, &repo(), Path::new("/")]).is_empty());
 }
+
+#[test]
+fn a_submission_freezes_the_material_files_its_manifest_names() {
+    let tmp = tempfile::tempdir().unwrap();
+    let work = tmp.path().join("work");
+    std::fs::create_dir_all(work.join("mats")).unwrap();
+    let material = |turgor: &str| {
+        format!(
+            "name = \"frozen\"\ndescription = \"a test material\"\n[params]\nturgor = {{ value = \"{turgor}\", unit = \"Pa\", source = \"test\" }}\n"
+        )
+    };
+    std::fs::write(work.join("mats/mine.toml"), material("150 kPa")).unwrap();
+    std::fs::write(
+        work.join("m.toml"),
+        format!("{TINY}[base]\nmaterial = \"mats/mine.toml\"\n"),
+    )
+    .unwrap();
+    let (bin, log) = fake_slurm(tmp.path());
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let submit = |manifest: &str| {
+        harness()
+            .current_dir(&work)
+            .args(["submit", manifest, "--slurm", "--max-array-size", "10"])
+            .env("PATH", &path)
+            .env("FAKE_SBATCH_LOG", &log)
+            .output()
+            .unwrap()
+    };
+    ok(&submit("m.toml"), "submit with a material file");
+    let sub = work.join("runs/tiny/slurm/1");
+    assert_eq!(
+        std::fs::read_to_string(sub.join("mats/mine.toml")).unwrap(),
+        material("150 kPa")
+    );
+    // the live file changes after the submission: the task still simulates the frozen one
+    std::fs::write(work.join("mats/mine.toml"), material("170 kPa")).unwrap();
+    let r = Command::new("bash")
+        .arg(sub.join("array-0.sbatch"))
+        .current_dir(&sub)
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .output()
+        .unwrap();
+    ok(&r, "the task");
+    let dirs = run_dirs(&work.join("runs/tiny"));
+    assert_eq!(dirs.len(), 1);
+    let rec = json(&dirs[0].join("run.json"));
+    assert_eq!(rec["status"], "done");
+    assert_eq!(rec["material"], "mats/mine.toml");
+    assert_eq!(rec["params"]["turgor"], "1.5e5");
+    // a material outside the manifest's folder cannot be frozen beside its copy: status 2, and
+    // nothing written
+    std::fs::write(tmp.path().join("up.toml"), material("150 kPa")).unwrap();
+    std::fs::write(
+        work.join("up.toml"),
+        format!(
+            "{}[base]\nmaterial = \"../up.toml\"\n",
+            TINY.replace("tiny", "up")
+        ),
+    )
+    .unwrap();
+    let res = submit("up.toml");
+    assert_eq!(res.status.code(), Some(2), "{}", text(&res.stderr));
+    assert!(
+        text(&res.stderr).contains("../up.toml"),
+        "{}",
+        text(&res.stderr)
+    );
+    assert!(!work.join("runs/up").exists());
+}

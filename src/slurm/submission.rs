@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! manifest.toml      the manifest as submitted (the tasks read this copy, not the live file)
+//! <material>.toml    each user material file it names, at the path it names (the copy reads it)
 //! index.json         array k, task i -> run id and label; the paths the tasks use
 //! array-<k>.sbatch   the batch script of array k
 //! report.sbatch      the batch script of the report job

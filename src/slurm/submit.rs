@@ -10,7 +10,7 @@ use super::submission::{self, Entry, Index, Jobs};
 use crate::manifest::{self, Experiment, RunSpec};
 use crate::record::{self, RunState, RunStatus, provenance};
 use crate::runner::plan;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 /// The options of `harness submit` beyond its folders: the `#SBATCH` directives of every script
 /// and how the runs are chosen and queued.
@@ -424,6 +424,7 @@ fn queue(
     opts: &SubmitOptions,
     p: &Prepared,
     manifest_text: &str,
+    materials: &[(String, Vec<u8>)],
 ) -> Result<String, Error> {
     let dir = &p.dir;
     let io = |what: &Path, e: std::io::Error| Error::Failed(format!("{}: {e}", what.display()));
@@ -434,6 +435,14 @@ fn queue(
         record::publish(&path, |f| std::io::Write::write_all(f, text.as_bytes()))
             .map_err(|e| io(&path, e))
     };
+    for (name, bytes) in materials {
+        let path = dir.join(name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| io(parent, e))?;
+        }
+        record::publish(&path, |f| std::io::Write::write_all(f, bytes))
+            .map_err(|e| io(&path, e))?;
+    }
     write(submission::MANIFEST, manifest_text)?;
     for (k, s) in p.scripts.iter().enumerate() {
         write(&submission::array_script(k), s)?;
@@ -485,6 +494,54 @@ fn queue(
     Ok(text)
 }
 
+/// The user material files the manifest names (`base.material = "<path>.toml"`), read now to be
+/// frozen beside the manifest's copy, where that copy looks for them: each as (the path as
+/// written, its bytes). A path that would not land inside the submission folder (absolute, or
+/// with `..`) is refused: the tasks would read the live file, or the copy would be written
+/// outside the submission.
+fn frozen_materials(manifest: &Path, exp: &Experiment) -> Result<Vec<(String, Vec<u8>)>, Error> {
+    let base = manifest.parent().unwrap_or(Path::new(""));
+    let mut names: Vec<&str> = exp
+        .runs
+        .iter()
+        .map(|r| r.material.name())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    let (mut files, mut errs) = (Vec::new(), Vec::new());
+    for name in names {
+        let inside = Path::new(name)
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+        // the frozen manifest's own name, at the top of the submission
+        let clash = Path::new(name)
+            .components()
+            .filter(|c| !matches!(c, Component::CurDir))
+            .eq(Path::new(submission::MANIFEST).components());
+        if !inside || clash {
+            errs.push(format!(
+                "{}: `base.material` = \"{name}\": a Slurm submission freezes the material file beside its copy of the manifest, so give its path relative to the manifest's folder, without `..`, and not as `manifest.toml`",
+                manifest.display()
+            ));
+            continue;
+        }
+        match std::fs::read(base.join(name)) {
+            Ok(bytes) => files.push((name.to_string(), bytes)),
+            Err(e) => errs.push(format!(
+                "{}: `base.material`: cannot read {}: {e}",
+                manifest.display(),
+                base.join(name).display()
+            )),
+        }
+    }
+    if errs.is_empty() {
+        Ok(files)
+    } else {
+        Err(Error::BadInput(errs))
+    }
+}
+
 /// Submits (or with `--dry-run` prints) the runs of `exp` that are not done; the text to show.
 pub fn submit(exp: &Experiment, at: &Places, opts: &SubmitOptions) -> Result<String, Error> {
     // the directives are checked before anything else is looked at
@@ -495,6 +552,8 @@ pub fn submit(exp: &Experiment, at: &Places, opts: &SubmitOptions) -> Result<Str
             "sbatch is not on the PATH: submit from a machine of the cluster (or add --dry-run to see the scripts)".into(),
         ));
     }
+    // the materials first: a material changed after this is caught by the manifest's check
+    let materials = frozen_materials(at.manifest, exp)?;
     let text = frozen_text(at.manifest, exp)?;
     let sel = select(exp, &r.out, opts.retry_failed, opts.dry_run)?;
     let left_out = format!(
@@ -521,5 +580,5 @@ pub fn submit(exp: &Experiment, at: &Places, opts: &SubmitOptions) -> Result<Str
     if opts.dry_run {
         return Ok(dry_run_text(&prepared, opts));
     }
-    queue(exp, &r, opts, &prepared, &text)
+    queue(exp, &r, opts, &prepared, &text, &materials)
 }
