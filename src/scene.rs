@@ -34,8 +34,8 @@ use crate::model::monitors::Thresholds;
 use crate::model::morton;
 use crate::model::neighbours::PairList;
 use crate::model::params::{
-    DampingIntegration, FluidTension, HScaling, HUpdate, HUpdateStart, Params, WallWallMode,
-    WcModel,
+    DampingIntegration, FluidTension, HScaling, HUpdate, HUpdateStart, Invalid, Params,
+    WallWallMode, WcModel,
 };
 use crate::model::sph;
 use crate::model::state::{CellRange, FluidState, State, WallState};
@@ -436,12 +436,78 @@ fn cell_flux(p: &Params, d: &Derived) -> CellFlux {
     }
 }
 
+/// Particles of a scene, all its cells' walls and fluids together: about 1.5 kB each (measured
+/// at 51 490 particles), so some 75 GB at the limit, a large cluster node; 2400 times a quad at
+/// the paper's resolution, room for a tissue of thousands of cells.
+pub const MAX_SCENE_PARTICLES: usize = 50_000_000;
+
+/// Expected fluid-fluid neighbour pairs of a scene (the lists' entries at the start): the lists
+/// index with 32 bits (4.3e9 entries), and half of that leaves room for h growing and the fluid
+/// clumping during a run. The paper's cell has about 8e4.
+pub const MAX_SCENE_FLUID_PAIRS: f64 = 2e9;
+
+/// The sizes a scene of `n_cells` cells of `p` would allocate, checked against
+/// [`MAX_SCENE_PARTICLES`] and [`MAX_SCENE_FLUID_PAIRS`] before anything is built (with
+/// overflow-checked arithmetic, so any counts are safe to pass). The pair estimate is N_f times
+/// the fluid within 2 h (1 + skin) of a particle spread evenly over the sphere of radius R0
+/// (at most N_f - 1), h as the run takes it; [`Params::validate_keyed`] has the per-cell limits.
+pub fn size_problems(p: &Params, n_cells: usize) -> Vec<Invalid> {
+    let mut errs = Vec::new();
+    let total = p
+        .n_wall
+        .checked_add(p.n_fluid)
+        .and_then(|n| n.checked_mul(n_cells));
+    if total.is_none_or(|n| n > MAX_SCENE_PARTICLES) {
+        let shown = total.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string());
+        errs.push(Invalid {
+            keys: vec!["n-wall", "n-fluid"],
+            message: format!(
+                "parameters `n-wall` + `n-fluid` over {n_cells} cell(s): {shown} particles, above \
+                 the limit of {MAX_SCENE_PARTICLES} particles in a scene (about 1.5 kB each)"
+            ),
+        });
+        return errs;
+    }
+    let nf = p.n_fluid as f64;
+    let r = p.cell_radius_m;
+    let h = smoothing_length(p, r);
+    let reach = 2.0 * h * (1.0 + p.neighbour_skin_h.max(0.0));
+    if nf > 1.0 && r > 0.0 && reach.is_finite() {
+        let per_particle = (nf * (reach / r).powi(3)).min(nf - 1.0);
+        let pairs = n_cells as f64 * nf * per_particle;
+        if pairs > MAX_SCENE_FLUID_PAIRS {
+            let keys = match p.smoothing_length_scaling {
+                HScaling::Fixed => vec!["n-fluid", "smoothing-length", "cell-radius"],
+                HScaling::Neighbours => vec!["n-fluid", "h-factor", "cell-radius"],
+            };
+            errs.push(Invalid {
+                message: format!(
+                    "parameter `n-fluid` with `{}` and `{}`: about {pairs:.2e} fluid neighbour \
+                     pairs in the scene ({per_particle:.0} per particle at h = {h:.3e} m), above \
+                     the limit of {MAX_SCENE_FLUID_PAIRS:.0e}; at a fixed `smoothing-length` the \
+                     neighbour count grows with `n-fluid` (`smoothing-length-scaling = \
+                     \"neighbours\"` holds it)",
+                    keys[1], keys[2]
+                ),
+                keys,
+            });
+        }
+    }
+    errs
+}
+
 /// Identical cells centred at `centres`, each with its own wall, fluid, mass transfer and
 /// contraction field. Fluid and wall-fluid pairs stay inside one cell; with more than one cell
 /// the walls of different cells interact through the pectin springs (pairs chosen here, within
 /// t_p + `pectin-pair-range` mean edges) and the cell-cell LJ repulsion.
 pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec<String>> {
-    let errs = p.validate();
+    let mut errs = p.validate();
+    if errs.is_empty() {
+        errs = size_problems(p, centres.len())
+            .into_iter()
+            .map(|e| e.message)
+            .collect();
+    }
     if !errs.is_empty() {
         return Err(errs);
     }
@@ -643,5 +709,54 @@ pub fn inflation_config(p: &Params, b: &Built) -> InflationConfig {
         fixed_window_at: p.mce_window_at_s,
         rho_nominal: b.derived.rho_nominal_kg_m3,
         turgor: p.turgor_pa,
+    }
+}
+
+#[cfg(test)]
+mod size_tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_is_refused_past_its_particle_and_pair_limits_and_the_paper_cell_is_not() {
+        let p = Params::default();
+        assert!(size_problems(&p, 4).is_empty(), "the paper's quad");
+        // ten cells of 3 + 3 million particles: 60 million, above the scene's 50 million
+        let big = Params {
+            n_wall: 3_000_000,
+            n_fluid: 3_000_000,
+            ..Params::default()
+        };
+        let e = size_problems(&big, 10);
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].keys, ["n-wall", "n-fluid"]);
+        assert!(
+            e[0].message.contains("60000000 particles"),
+            "{}",
+            e[0].message
+        );
+        // counts whose total overflows are refused, not wrapped
+        let wrap = Params {
+            n_wall: usize::MAX,
+            ..Params::default()
+        };
+        assert!(
+            size_problems(&wrap, 1)[0]
+                .message
+                .contains("more than 2^64")
+        );
+        // a million fluid particles at the fixed h = 6.8 um: ~7900 neighbours each, 7.9e9 pairs
+        let dense = Params {
+            n_fluid: 1_000_000,
+            ..Params::default()
+        };
+        let e = size_problems(&dense, 1);
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].keys, ["n-fluid", "smoothing-length", "cell-radius"]);
+        // the same fluid with h scaled to its spacing keeps the paper's neighbour count
+        let scaled = Params {
+            smoothing_length_scaling: HScaling::Neighbours,
+            ..dense
+        };
+        assert!(size_problems(&scaled, 1).is_empty());
     }
 }

@@ -20,7 +20,7 @@ type Expected = (usize, usize, &'static str, &'static str);
 const BAD: &[(&str, &[Expected])] = &[
     (
         "bad_syntax.toml",
-        &[(3, 6, "", "TOML syntax: unclosed table, expected `]`")],
+        &[(3, 6, "base", "TOML syntax: unclosed table, expected `]`")],
     ),
     (
         "bad_types_top.toml",
@@ -174,7 +174,13 @@ const BAD: &[(&str, &[Expected])] = &[
                 8,
                 1,
                 "grid.sweep",
-                "unknown key; expected one of: product, zip, ablations, cases, exclude",
+                "unknown key; expected one of: product, zip, ablations, cases, exclude, max-runs",
+            ),
+            (
+                9,
+                12,
+                "grid.max-runs",
+                "expected a number, string or boolean, found array",
             ),
         ],
     ),
@@ -418,6 +424,88 @@ const BAD: &[(&str, &[Expected])] = &[
         )],
     ),
     (
+        "bad_duplicate_key.toml",
+        &[(4, 1, "base.params.n-wall", "TOML syntax: duplicate key")],
+    ),
+    (
+        "bad_base_dt.toml",
+        &[(
+            3,
+            6,
+            "base.params.dt",
+            "parameter `dt` must be finite and > 0 (got -4e-9)",
+        )],
+    ),
+    (
+        "bad_name_dots.toml",
+        &[(
+            1,
+            8,
+            "name",
+            "may not start with '.' (`.` and `..` would name a folder outside",
+        )],
+    ),
+    (
+        "bad_grid_too_large.toml",
+        &[(
+            1,
+            1,
+            "grid",
+            "the grid would have 125000 runs (50 x 50 x 50), above the limit of 100000; \
+             `grid.max-runs` raises it (up to 1000000)",
+        )],
+    ),
+    (
+        "bad_max_runs.toml",
+        &[(
+            3,
+            12,
+            "grid.max-runs",
+            "must be an integer in 1..=1000000 (got 0)",
+        )],
+    ),
+    (
+        "bad_max_runs_float.toml",
+        &[(
+            3,
+            12,
+            "grid.max-runs",
+            "expected an integer number of runs, found float",
+        )],
+    ),
+    (
+        "bad_limits.toml",
+        &[
+            (
+                3,
+                10,
+                "base.params.n-wall",
+                "parameter `n-wall`: 2000000000 particles is above the limit of 5000000",
+            ),
+            (
+                4,
+                21,
+                "base.params.silhouette-pixels",
+                "parameter `silhouette-pixels`: 4001 pixels per radius is above the limit of 4000",
+            ),
+            (
+                5,
+                14,
+                "base.params.wc-patches",
+                "parameter `wc-patches`: 10001 caps is above the limit of 10000",
+            ),
+        ],
+    ),
+    (
+        "bad_scene_pairs.toml",
+        &[(
+            5,
+            11,
+            "base.params.n-fluid",
+            "fluid neighbour pairs in the scene",
+        )],
+    ),
+    (
         "bad_name_missing.toml",
         &[(1, 1, "name", "missing: every manifest names its experiment")],
     ),
@@ -542,16 +630,16 @@ const BAD: &[(&str, &[Expected])] = &[
     (
         "bad_invalid_in_grid.toml",
         &[
-            // at the last axis's value of the run, not at the bad dt (line 3)
+            // at the bad dt of each run that has it
             (
-                4,
-                12,
+                3,
+                13,
                 "grid",
                 "in the run dt=-1e-9 wc-seed=1: parameter `dt` must be finite and > 0",
             ),
             (
-                4,
-                15,
+                3,
+                13,
                 "grid",
                 "in the run dt=-1e-9 wc-seed=2: parameter `dt` must be finite and > 0",
             ),
@@ -560,17 +648,18 @@ const BAD: &[(&str, &[Expected])] = &[
     (
         "bad_base_invalid.toml",
         &[
+            // at the value that breaks the rule, once for the grid
             (
-                1,
-                1,
-                "grid",
-                "in the run base: parameter `n-wall` must be >= 12 (got 5)",
+                3,
+                10,
+                "base.params.n-wall",
+                "parameter `n-wall` must be >= 12 (got 5)",
             ),
             (
-                1,
-                1,
-                "grid",
-                "in the run base: parameters `lj-n1` > `lj-n2` > 0 required (got 2, 6)",
+                4,
+                9,
+                "base.params.lj-n1",
+                "parameters `lj-n1` > `lj-n2` > 0 required (got 2, 6)",
             ),
         ],
     ),
@@ -719,6 +808,7 @@ fn a_case_defined_twice_is_reported_at_the_second() {
     .unwrap_err();
     assert_eq!((d.len(), d[0].line, d[0].col), (1, 3, 13), "{d:#?}");
     assert!(d[0].message.contains("duplicate key"), "{}", d[0]);
+    assert_eq!(d[0].key, "grid.cases.a", "{}", d[0]);
 }
 
 fn materials_dir() -> PathBuf {
@@ -750,6 +840,16 @@ const BAD_MATERIALS: &[(&str, &str, &[Expected])] = &[
         )],
     ),
     (
+        "bad_invalid.toml",
+        "m.toml",
+        &[(
+            1,
+            1,
+            "grid",
+            "in the run base: parameter `n-wall` must be >= 12 (got 5)",
+        )],
+    ),
+    (
         "no_such_material.toml",
         "m.toml",
         &[(3, 12, "base.material", "cannot read the material file ")],
@@ -757,7 +857,7 @@ const BAD_MATERIALS: &[(&str, &str, &[Expected])] = &[
     (
         "bad_syntax.toml",
         "bad_syntax.toml",
-        &[(2, 8, "", "TOML syntax: unclosed table, expected `]`")],
+        &[(2, 8, "params", "TOML syntax: unclosed table, expected `]`")],
     ),
     (
         "bad_types.toml",
@@ -1031,7 +1131,10 @@ const SITES: &[(&str, &str, &str, Reach)] = &[
         "raw.rs",
         "document",
         "TOML syntax",
-        By(&[("", "TOML syntax")]),
+        By(&[
+            ("base", "TOML syntax: unclosed table"),
+            ("base.params.n-wall", "TOML syntax: duplicate key"),
+        ]),
     ),
     // mod.rs: the file itself
     (
@@ -1309,12 +1412,49 @@ const SITES: &[(&str, &str, &str, Reach)] = &[
     ),
     (
         "resolve.rs",
-        "run_of",
-        "in the run {label}",
+        "report_invalid",
+        "at, \"grid\"",
+        By(&[("grid", "in the run dt=-1e-9 wc-seed=1: ")]),
+    ),
+    (
+        "resolve.rs",
+        "report_invalid",
+        "at, key, e.message",
         By(&[
-            ("grid", "in the run base: "),
-            ("grid", "in the run dt=-1e-9 wc-seed=1: "),
+            ("base.params.n-wall", "must be >= 12"),
+            ("base.params.n-wall", "above the limit of 5000000"),
+            ("base.params.n-fluid", "fluid neighbour pairs"),
         ]),
+    ),
+    (
+        "resolve.rs",
+        "report_invalid",
+        "place, \"grid\"",
+        By(&[("grid", "in the run base: parameter `n-wall` must be >= 12")]),
+    ),
+    (
+        "resolve.rs",
+        "experiment_name",
+        "may not start with",
+        By(&[("name", "may not start with '.'")]),
+    ),
+    (
+        "resolve.rs",
+        "grid_size",
+        "must be an integer in 1..=",
+        By(&[("grid.max-runs", "must be an integer in 1..=")]),
+    ),
+    (
+        "resolve.rs",
+        "grid_size",
+        "the grid would have",
+        By(&[("grid", "the grid would have 125000 runs")]),
+    ),
+    (
+        "raw.rs",
+        "grid",
+        "expected an integer number of runs",
+        By(&[("grid.max-runs", "expected an integer number of runs")]),
     ),
 ];
 
@@ -1586,4 +1726,85 @@ fn every_level_of_the_file_refuses_a_value_of_the_wrong_type() {
         levels.len()
     );
     assert!(missing.is_empty(), "{}", missing.join("\n"));
+}
+
+/// The bad inputs of issue 23, each given to `harness expand` as a new user did: exit status 2,
+/// the key and line named, and nothing written under the output folder or beside it.
+#[test]
+fn bad_input_that_once_escaped_or_exhausted_the_machine_is_status_2_with_nothing_written() {
+    let axes: String = (0..10)
+        .map(|i| {
+            let values: Vec<String> = (1..=13).map(|v| (100 * i + v).to_string()).collect();
+            format!(
+                "{} = [{}]\n",
+                [
+                    "seed",
+                    "wc-seed",
+                    "wc-patches",
+                    "n-wall",
+                    "n-fluid",
+                    "sample-every",
+                    "monitor-every",
+                    "self-intersection-every",
+                    "lj-n1",
+                    "silhouette-pixels"
+                ][i],
+                values.join(", ")
+            )
+        })
+        .collect();
+    let cases: [(&str, String, &str); 4] = [
+        (
+            "dots",
+            "name = \"..\"\n".into(),
+            "1:8: `name`: may not start with '.'",
+        ),
+        (
+            "huge",
+            "name = \"huge\"\n[base.params]\nn-wall = 2000000000\n".into(),
+            "3:10: `base.params.n-wall`: parameter `n-wall`: 2000000000 particles is above the \
+             limit of 5000000",
+        ),
+        (
+            "grid",
+            format!("name = \"grid\"\n[grid.product]\n{axes}"),
+            "1:1: `grid`: the grid would have 137858491849 runs (13 x 13 x 13 x 13 x 13 x 13 x 13 \
+             x 13 x 13 x 13), above the limit of 100000",
+        ),
+        (
+            "dt",
+            "name = \"dt\"\n[base.params]\nn-wall = 500\ndt = 0\n".into(),
+            "4:6: `base.params.dt`: parameter `dt` must be finite and > 0",
+        ),
+    ];
+    for (what, text, says) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let manifest = dir.path().join("m.toml");
+        let out = dir.path().join("out");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(&manifest, text).unwrap();
+        let o = crate::binary::harness()
+            .args(["expand".as_ref(), manifest.as_os_str(), "--out".as_ref()])
+            .arg(&out)
+            .output()
+            .unwrap();
+        crate::binary::assert_exit(&o, 2, what);
+        let said = crate::binary::stderr(&o);
+        assert!(said.contains(says), "{what}: {said}");
+        let mut left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            ["m.toml", "out"],
+            "{what}: written beside the output folder"
+        );
+        assert_eq!(
+            std::fs::read_dir(&out).unwrap().count(),
+            0,
+            "{what}: written under it"
+        );
+    }
 }

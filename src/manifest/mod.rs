@@ -66,9 +66,32 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// The largest manifest or material file read: 4 MiB, a thousand times the largest manifest of
+/// experiments/ (a zip list of 100 000 values fits), so that no file (`/dev/zero`, a binary
+/// named by mistake) can fill the memory before it is refused.
+pub const MAX_FILE_BYTES: usize = 4 << 20;
+
+/// The text of a manifest or material file, at most [`MAX_FILE_BYTES`] of UTF-8.
+pub fn read_text(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() > MAX_FILE_BYTES {
+        return Err(format!(
+            "the file is larger than {MAX_FILE_BYTES} bytes (4 MiB), the limit of a manifest or \
+             material file"
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| format!("not UTF-8 text (at byte {})", e.utf8_error().valid_up_to()))
+}
+
 /// Reads, checks and expands a manifest file.
 pub fn load(path: &Path) -> Result<Experiment, Vec<Diag>> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let text = read_text(path).map_err(|e| {
         vec![Diag {
             file: path.to_path_buf(),
             line: 0,

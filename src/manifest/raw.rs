@@ -28,11 +28,14 @@
 //! [[grid.exclude]]                    # leave out combinations matching all of these
 //! permeability = 2.5e-5
 //! n-wall = 500
+//! [grid]
+//! max-runs = 200000                   # the largest grid it may expand to (default 100000)
 //! ```
 
-use super::{At, Diag, line_col};
+use super::{At, Diag};
 use std::path::Path;
 use toml::de::{DeTable, DeValue};
+use toml_parser::parser::{EventKind, RecursionGuard};
 
 /// A scalar as written in the file.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +77,8 @@ pub struct RawManifest {
     /// Named cases: each a table of overrides (parameters, `scene`, `protocol`).
     pub cases: Vec<(At<String>, Entries)>,
     pub exclude: Vec<At<Entries>>,
+    /// `grid.max-runs`: the largest grid the manifest may expand to.
+    pub max_runs: Option<At<i64>>,
 }
 
 /// Walks a TOML file's tables (a manifest's here, a material's in material.rs), collecting its
@@ -81,6 +86,9 @@ pub struct RawManifest {
 pub(super) struct Walker<'a> {
     file: &'a Path,
     text: &'a str,
+    /// The byte offset of each line's start (so a place costs a binary search, not a scan of
+    /// the text before it).
+    line_starts: Vec<usize>,
     pub(super) diags: Vec<Diag>,
 }
 
@@ -88,26 +96,51 @@ type SpannedValue<'i> = toml::Spanned<DeValue<'i>>;
 
 impl<'a> Walker<'a> {
     pub(super) fn new(file: &'a Path, text: &'a str) -> Walker<'a> {
+        let line_starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
         Walker {
             file,
             text,
+            line_starts,
             diags: Vec::new(),
         }
     }
 
-    /// The file's top table, or None when it is not TOML (each syntax error reported: the one
-    /// thing that stops a walk).
+    /// 1-based line and column of a byte offset (as [`super::line_col`]).
+    fn line_col(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset);
+        let start = self.line_starts[line - 1];
+        let col = self
+            .text
+            .get(start..offset)
+            .map_or(0, |l| l.chars().count())
+            + 1;
+        (line, col)
+    }
+
+    /// The file's top table, or None when it is not TOML (each syntax error reported, once, with
+    /// the key it is in: the one thing that stops a walk).
     pub(super) fn document(&mut self) -> Option<toml::Spanned<DeTable<'a>>> {
         let (doc, errors) = DeTable::parse_recoverable(self.text);
+        if errors.is_empty() {
+            return Some(doc);
+        }
+        let keys = KeyMap::new(self.text);
+        let mut seen = std::collections::BTreeSet::new();
         for e in &errors {
             let span = e.span().unwrap_or(0..0);
-            self.err(span, "", format!("TOML syntax: {}", e.message()));
+            if seen.insert((span.start, e.message().to_string())) {
+                let key = keys.key_at(span.start);
+                self.err(span, &key, format!("TOML syntax: {}", e.message()));
+            }
         }
-        errors.is_empty().then_some(doc)
+        None
     }
 
     pub(super) fn at<T>(&self, v: T, span: std::ops::Range<usize>) -> At<T> {
-        let (line, col) = line_col(self.text, span.start);
+        let (line, col) = self.line_col(span.start);
         At { v, line, col }
     }
 
@@ -117,7 +150,7 @@ impl<'a> Walker<'a> {
         key: &str,
         message: impl Into<String>,
     ) {
-        let (line, col) = line_col(self.text, span.start);
+        let (line, col) = self.line_col(span.start);
         self.diags.push(Diag {
             file: self.file.to_path_buf(),
             line,
@@ -298,7 +331,7 @@ impl<'a> Walker<'a> {
         }
     }
 
-    /// `[grid]`: product, zip, ablations, cases, exclude.
+    /// `[grid]`: product, zip, ablations, cases, exclude, max-runs.
     fn grid(&mut self, t: &DeTable, m: &mut RawManifest) {
         let w = self; // the walker, named as in `parse`
         for (gk, gv) in t {
@@ -357,10 +390,38 @@ impl<'a> Walker<'a> {
                         }
                     }
                 }
+                "max-runs" => {
+                    if let Some(s) = w.scalar(gv, "grid.max-runs") {
+                        match s.v {
+                            RawValue::Int(n) => {
+                                m.max_runs = Some(At {
+                                    v: n,
+                                    line: s.line,
+                                    col: s.col,
+                                })
+                            }
+                            other => w.err(
+                                gv.span(),
+                                "grid.max-runs",
+                                format!(
+                                    "expected an integer number of runs, found {}",
+                                    other.kind()
+                                ),
+                            ),
+                        }
+                    }
+                }
                 _ => w.unknown(
                     gk,
                     "grid",
-                    &["product", "zip", "ablations", "cases", "exclude"],
+                    &[
+                        "product",
+                        "zip",
+                        "ablations",
+                        "cases",
+                        "exclude",
+                        "max-runs",
+                    ],
                 ),
             }
         }
@@ -431,4 +492,147 @@ pub fn parse(file: &Path, text: &str) -> Result<(RawManifest, Vec<Diag>), Vec<Di
         }
     }
     Ok((m, w.diags))
+}
+
+/// One statement of a TOML text: a table header or a key-value (an inline table's too), the
+/// bytes it spans and its dotted key.
+struct Statement {
+    start: usize,
+    end: usize,
+    path: Vec<String>,
+}
+
+/// The dotted key of every statement of a TOML text, read with the toml crate's own event
+/// parser (the one `DeTable` reads with, so its error offsets fall where these statements do):
+/// what a syntax error names. It reads what it can of a text that is not TOML.
+struct KeyMap {
+    statements: Vec<Statement>,
+}
+
+impl KeyMap {
+    fn new(text: &str) -> KeyMap {
+        let tokens = toml_parser::Source::new(text).lex().into_vec();
+        let mut events = Vec::new();
+        // the toml crate's own depth limit, so a deeply nested value is refused here as there
+        toml_parser::parser::parse_document(
+            &tokens,
+            &mut RecursionGuard::new(&mut events, 80),
+            &mut (),
+        );
+        let mut stmts: Vec<Statement> = Vec::new();
+        // the current [table] or [[array of tables]]
+        let mut table: Vec<String> = Vec::new();
+        // the header being read, and the statement whose key is being read
+        let (mut header, mut keying): (Option<usize>, Option<usize>) = (None, None);
+        // the paths of the open arrays and inline tables
+        let mut values: Vec<Vec<String>> = Vec::new();
+        // key-values awaiting their value: (statement, depth of `values` at its `=`)
+        let mut open: Vec<(usize, usize)> = Vec::new();
+        // the path of the value being read
+        let mut current: Option<Vec<String>> = None;
+        for e in &events {
+            let (s, t) = (e.span().start(), e.span().end());
+            match e.kind() {
+                EventKind::StdTableOpen | EventKind::ArrayTableOpen => {
+                    stmts.push(Statement {
+                        start: s,
+                        end: usize::MAX,
+                        path: Vec::new(),
+                    });
+                    header = Some(stmts.len() - 1);
+                    keying = header;
+                }
+                EventKind::StdTableClose | EventKind::ArrayTableClose => {
+                    if let Some(h) = header.take() {
+                        stmts[h].end = t;
+                        table = stmts[h].path.clone();
+                    }
+                    keying = None;
+                }
+                EventKind::SimpleKey => {
+                    let i = *keying.get_or_insert_with(|| {
+                        let path = values.last().cloned().unwrap_or_else(|| table.clone());
+                        stmts.push(Statement {
+                            start: s,
+                            end: usize::MAX,
+                            path,
+                        });
+                        stmts.len() - 1
+                    });
+                    stmts[i]
+                        .path
+                        .push(key_text(text.get(s..t).unwrap_or_default()));
+                }
+                EventKind::KeyValSep => {
+                    if let Some(i) = keying.take() {
+                        open.push((i, values.len()));
+                        current = Some(stmts[i].path.clone());
+                    }
+                }
+                EventKind::ArrayOpen | EventKind::InlineTableOpen => {
+                    values.push(current.clone().unwrap_or_else(|| table.clone()));
+                }
+                EventKind::ArrayClose | EventKind::InlineTableClose => {
+                    values.pop();
+                    finish(&mut stmts, &mut open, values.len(), t);
+                    current = values.last().cloned();
+                }
+                EventKind::Scalar => finish(&mut stmts, &mut open, values.len(), t),
+                EventKind::Newline if values.is_empty() => {
+                    // a statement ends with its line, a key without a value too
+                    for (i, _) in open.drain(..) {
+                        stmts[i].end = stmts[i].end.min(s);
+                    }
+                    if let Some(i) = keying.take() {
+                        stmts[i].end = s;
+                    }
+                }
+                _ => {}
+            }
+        }
+        KeyMap { statements: stmts }
+    }
+
+    /// The dotted key of the innermost statement at byte `offset` (or of the last one before it
+    /// that never ended); empty at the top level outside any.
+    fn key_at(&self, offset: usize) -> String {
+        let st = &self.statements;
+        st.iter()
+            .filter(|s| s.start <= offset && offset <= s.end)
+            .max_by_key(|s| s.start)
+            .or_else(|| {
+                st.iter()
+                    .rfind(|s| s.start <= offset && s.end == usize::MAX)
+            })
+            .map(|s| s.path.join("."))
+            .unwrap_or_default()
+    }
+}
+
+/// The value of the innermost key-value awaiting one at `depth` ends at byte `end`.
+fn finish(stmts: &mut [Statement], open: &mut Vec<(usize, usize)>, depth: usize, end: usize) {
+    if let Some(&(i, d)) = open.last()
+        && d == depth
+    {
+        stmts[i].end = end;
+        open.pop();
+    }
+}
+
+/// A key as a message shows it: without its quotes, control characters escaped.
+fn key_text(raw: &str) -> String {
+    let unquoted = ['"', '\'']
+        .iter()
+        .find_map(|q| raw.strip_prefix(*q).and_then(|r| r.strip_suffix(*q)))
+        .unwrap_or(raw);
+    unquoted
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }

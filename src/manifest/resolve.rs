@@ -6,7 +6,7 @@
 use super::raw::{Axes, RawManifest, RawValue};
 use super::spec::{Experiment, FrameField, FrameTime, Material, Protocol, Recording, RunSpec};
 use super::{At, Diag, id, material};
-use crate::model::params::Params;
+use crate::model::params::{Invalid, Params};
 use crate::scene::Scene;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -210,7 +210,18 @@ struct Base {
     material: Material,
     params: Params,
     recording: Recording,
+    /// Where `[base.params]` set each parameter: its canonical key -> (its dotted key as
+    /// written, the value's place), so a rule it breaks is reported at its line.
+    set_at: BTreeMap<String, (String, At<()>)>,
 }
+
+/// The most runs a grid may expand to unless `grid.max-runs` allows more: a thousand times the
+/// largest study of experiments/, small enough that the specs and the plan of a grid at the
+/// limit fit in memory many times over.
+pub const DEFAULT_MAX_RUNS: u64 = 100_000;
+
+/// The most `grid.max-runs` may allow: ten times the default.
+pub const MAX_RUNS_CEILING: u64 = 1_000_000;
 
 /// One `[[grid.exclude]]` table: (axis, value) conditions, and where it stands.
 type Exclusion<'m> = (Vec<(String, String)>, &'m At<crate::manifest::raw::Entries>);
@@ -236,6 +247,7 @@ pub fn resolve(file: &Path, m: RawManifest) -> Result<Experiment, Vec<Diag>> {
     ablations(&mut c, &m, &mut grid);
     cases(&mut c, &m, &mut grid);
     let excludes = exclusions(&mut c, &m, &grid);
+    grid_size(&mut c, &m, &grid);
     if !c.diags.is_empty() {
         return Err(c.diags);
     }
@@ -273,6 +285,15 @@ fn experiment_name(c: &mut Ctx, m: &RawManifest) -> String {
             );
             String::new()
         }
+        Some(n) if n.v.starts_with('.') => {
+            c.err(
+                n,
+                "name",
+                "may not start with '.' (`.` and `..` would name a folder outside the output \
+                 folder, and a hidden folder is easy to lose)",
+            );
+            String::new()
+        }
         Some(n) => n.v.clone(),
     }
 }
@@ -291,8 +312,11 @@ fn base_run(c: &mut Ctx, m: &RawManifest) -> Base {
     // the defaults, then the material's values, then the manifest's (its axes and cases last)
     let mut params = Params::default();
     let material = material_of(c, &m.material, &mut params);
+    let mut set_at = BTreeMap::new();
     for (k, v) in &m.params {
-        apply(c, &mut params, k, v, "base.params");
+        if let Some(key) = apply(c, &mut params, k, v, "base.params") {
+            set_at.insert(key, (format!("base.params.{}", k.v), v.place()));
+        }
     }
     if let Some(every) = &m.every {
         if every.v < 1 {
@@ -311,6 +335,7 @@ fn base_run(c: &mut Ctx, m: &RawManifest) -> Base {
         material,
         params,
         recording,
+        set_at,
     }
 }
 
@@ -321,7 +346,7 @@ fn material_of(c: &mut Ctx, field: &Option<At<String>>, p: &mut Params) -> Mater
     let (material, file, text) = match field {
         Some(f) if f.v.ends_with(".toml") => {
             let path = c.file.parent().unwrap_or(Path::new("")).join(&f.v);
-            match std::fs::read_to_string(&path) {
+            match super::read_text(&path) {
                 Ok(text) => (Material::named(&f.v), path, text),
                 Err(e) => {
                     c.err(
@@ -685,6 +710,45 @@ fn exclusion_condition(
     canonical(c, info, v, &dotted).map(|t| (info.key.to_string(), t))
 }
 
+/// The grid's size, the product of its dimensions' lengths, known before a run is built:
+/// above `grid.max-runs` (default [`DEFAULT_MAX_RUNS`], at most [`MAX_RUNS_CEILING`]) it is an
+/// error that says how many runs it would be, so no typo can expand a grid that fills the
+/// memory. Exclusions only remove runs, so the product bounds what they leave.
+fn grid_size(c: &mut Ctx, m: &RawManifest, g: &Grid) {
+    let mut limit = DEFAULT_MAX_RUNS;
+    if let Some(max) = &m.max_runs {
+        match u64::try_from(max.v) {
+            Ok(n) if (1..=MAX_RUNS_CEILING).contains(&n) => limit = n,
+            _ => {
+                c.err(
+                    max,
+                    "grid.max-runs",
+                    format!(
+                        "must be an integer in 1..={MAX_RUNS_CEILING} (got {})",
+                        max.v
+                    ),
+                );
+                return;
+            }
+        }
+    }
+    let lengths: Vec<u64> = g.dims.iter().map(|d| d.points.len() as u64).collect();
+    let size = lengths.iter().try_fold(1u64, |n, &l| n.checked_mul(l));
+    if size.is_none_or(|n| n > limit) {
+        let shown = size.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string());
+        let dims: Vec<String> = lengths.iter().map(u64::to_string).collect();
+        c.err(
+            &TOP,
+            "grid",
+            format!(
+                "the grid would have {shown} runs ({}), above the limit of {limit}; \
+                 `grid.max-runs` raises it (up to {MAX_RUNS_CEILING})",
+                dims.join(" x ")
+            ),
+        );
+    }
+}
+
 /// Every combination of the dimensions' points, in order (the last dimension fastest).
 fn combinations(dims: &[Dim]) -> Vec<Vec<usize>> {
     let mut combos: Vec<Vec<usize>> = vec![vec![]];
@@ -737,7 +801,12 @@ fn expand(c: &mut Ctx, g: &Grid, base: &Base, excludes: &[Exclusion]) -> Vec<Run
             continue;
         }
         let label = label_of(&g.axes, &assigns);
-        let spec = run_of(c, base, &assigns, &place, &label);
+        let points: Vec<&(Assignments, At<()>)> = combo
+            .iter()
+            .enumerate()
+            .map(|(d, &i)| &g.dims[d].points[i])
+            .collect();
+        let spec = run_of(c, base, &assigns, &points, &place, &label);
         let varying: Vec<(String, String)> = g
             .axes
             .iter()
@@ -769,11 +838,14 @@ fn expand(c: &mut Ctx, g: &Grid, base: &Base, excludes: &[Exclusion]) -> Vec<Run
 }
 
 /// The run of one combination: the base with the combination's assignments, validated, with
-/// its id (`varying` is left for the caller).
+/// its id (`varying` is left for the caller). A rule the run breaks is reported where a key of
+/// the rule was set: at the axis value of the run that set it, else at its `[base.params]`
+/// line (once for the grid), else at `place`, the run's last axis value.
 fn run_of(
     c: &mut Ctx,
     base: &Base,
     assigns: &[&(String, String)],
+    points: &[&(Assignments, At<()>)],
     place: &At<()>,
     label: &str,
 ) -> RunSpec {
@@ -794,8 +866,13 @@ fn run_of(
             }
         }
     }
-    for e in p.validate() {
-        c.err(place, "grid", format!("in the run {label}: {e}"));
+    let mut invalid = p.validate_keyed();
+    if invalid.is_empty() {
+        // the scene's totals, once each count is known to be in its own range
+        invalid = crate::scene::size_problems(&p, scene.n_cells());
+    }
+    for e in invalid {
+        report_invalid(c, base, points, place, label, e);
     }
     RunSpec {
         id: id::run_id(scene, protocol, base.material.clone(), &p, &base.recording),
@@ -808,6 +885,37 @@ fn run_of(
         varying: Vec::new(),
         ablation,
     }
+}
+
+/// One broken rule of a run, at the place [`run_of`] says.
+fn report_invalid(
+    c: &mut Ctx,
+    base: &Base,
+    points: &[&(Assignments, At<()>)],
+    place: &At<()>,
+    label: &str,
+    e: Invalid,
+) {
+    let on_axis = e.keys.iter().find_map(|k| {
+        points
+            .iter()
+            .find(|(assigns, _)| assigns.iter().any(|(a, _)| a == k))
+    });
+    if let Some((_, at)) = on_axis {
+        return c.err(at, "grid", format!("in the run {label}: {}", e.message));
+    }
+    if let Some((key, at)) = e.keys.iter().find_map(|k| base.set_at.get(*k)) {
+        // the same in every run of the grid: said once
+        let said = c
+            .diags
+            .iter()
+            .any(|d| d.line == at.line && d.col == at.col && d.message == e.message);
+        if !said {
+            c.err(at, key, e.message);
+        }
+        return;
+    }
+    c.err(place, "grid", format!("in the run {label}: {}", e.message));
 }
 
 impl RunSpec {

@@ -368,9 +368,16 @@ params! {
     // ---- geometry and resolution --------------------------------------------------------
     /// Initial cell radius R0 [SEED Table 1].
     cell_radius_m: f64 = 75e-6, "cell-radius", "m";
-    /// Number of wall (CG) particles N_w [SEED Table 1].
+    /// Number of wall (CG) particles N_w [SEED Table 1]. At most 5000000 per cell (2400 times
+    /// the paper's; about 1.5 kB of memory per particle, so 7.5 GB): past the paper's
+    /// resolution the wall spacing is already below its thickness, and the limit catches a typo
+    /// before a mesh is allocated. A scene holds at most 50000000 particles in all its cells.
     n_wall: usize = 2067, "n-wall", "-";
-    /// Number of fluid (SPH) particles N_f [SEED Table 1] (0: the wall alone).
+    /// Number of fluid (SPH) particles N_f [SEED Table 1] (0: the wall alone). At most 5000000
+    /// per cell (1600 times the paper's, 7.5 GB), and a scene's expected fluid neighbour pairs
+    /// (N_f times the particles within 2 h + skin of one) at most 2000000000 (the lists index
+    /// with 32 bits: 4.3e9 entries, kept at half of that for the growth of h and clumping): more
+    /// fluid at a fixed `smoothing-length` raises the neighbour count with N_f.
     n_fluid: usize = 3082, "n-fluid", "-";
     /// Seed of the deterministic jitter in the fluid placement.
     seed: u64 = 1, "seed", "-";
@@ -436,7 +443,8 @@ params! {
     wc_correlation_m: f64 = 25e-6, "wc-correlation", "m";
     /// Seed of the contraction field (report it; run at least 3 for a curve, docs/model.md 0.7).
     wc_seed: u64 = 1, "wc-seed", "-";
-    /// Number of caps of the patchy field.
+    /// Number of caps of the patchy field. At most 10000 (every wall particle is tested against
+    /// every cap; 10000 caps of the default radius cover the sphere hundreds of times).
     wc_patches: usize = 6, "wc-patches", "-";
     /// How many times more the caps of the patchy field contract (docs/model.md 0.7: 3).
     wc_patch_factor: f64 = 3.0, "wc-patch-factor", "-";
@@ -528,12 +536,14 @@ params! {
     /// Fraction of fluid particles, outermost first, whose mean radius is the fluid boundary R_f (docs/model.md 0.5 item 5).
     boundary_fraction: f64 = 0.1, "boundary-fraction", "-";
     /// Silhouette raster resolution in pixels per projected radius (docs/model.md 3.1: pixel <= R/200).
+    /// At most 4000 (20 times the default): a raster is (2 x this + 5)^2 pixels of 2 bytes, 128 MB at 4000.
     silhouette_pixels: usize = 200, "silhouette-pixels", "px/R";
     /// Neighbour-list skin as a multiple of h_0: lists are rebuilt once a particle moves half of it.
     neighbour_skin_h: f64 = 0.1, "neighbour-skin", "h_0";
 
     // ---- drying (docs/model.md 2.12, 0.6) ------------------------------------------------------
-    /// Dryness states X/X0 after the fresh state, in order (the `drying` protocol).
+    /// Dryness states X/X0 after the fresh state, in order (the `drying` protocol). At most 1000
+    /// states (the paper has 9; each is a drain and a relaxation of tens of microseconds).
     dryness_states: Vec<f64> = vec![0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1], "dryness-states", "-";
     /// How a dryness state is imposed: prescribed_mass (Protocol A, default) or osmotic (B) (docs/model.md 2.12).
     drying_protocol: DryingProtocol = DryingProtocol::PrescribedMass, "drying-protocol", "-";
@@ -594,102 +604,238 @@ impl Params {
 
     /// Cross-field rules: every problem, not just the first.
     pub fn validate(&self) -> Vec<String> {
+        self.validate_keyed()
+            .into_iter()
+            .map(|e| e.message)
+            .collect()
+    }
+
+    /// The problems of [`Params::validate`], each with the keys it is about, so a manifest can
+    /// point at the line that set the value.
+    pub fn validate_keyed(&self) -> Vec<Invalid> {
         let mut errs = Vec::new();
-        let mut positive = |key: &str, v: f64| {
+        let mut bad = |keys: &[&'static str], message: String| {
+            errs.push(Invalid {
+                keys: keys.to_vec(),
+                message,
+            })
+        };
+        for l in LIMITS {
+            let n = (l.size)(self);
+            if n > l.max {
+                bad(
+                    &[l.key],
+                    format!(
+                        "parameter `{}`: {n} {} is above the limit of {} ({})",
+                        l.key, l.what, l.max, l.why
+                    ),
+                );
+            }
+        }
+        let positive: [(&'static str, f64); 13] = [
+            ("cell-radius", self.cell_radius_m),
+            ("shear-modulus", self.shear_modulus_pa),
+            ("wall-thickness", self.wall_thickness_m),
+            ("fluid-mass", self.fluid_mass_kg),
+            ("wall-mass", self.wall_mass_kg),
+            ("smoothing-length", self.smoothing_length_m),
+            ("compression-modulus", self.compression_modulus_pa),
+            ("dt", self.dt_s),
+            ("wall-fluid-r0", self.wall_fluid_r0_edges),
+            ("steady-window", self.steady_window_s),
+            ("max-time", self.max_time_s),
+            ("neighbour-skin", self.neighbour_skin_h),
+            ("h-factor", self.h_factor),
+        ];
+        for (key, v) in positive {
             if !(v > 0.0 && v.is_finite()) {
-                errs.push(format!(
-                    "parameter `{key}` must be finite and > 0 (got {v:e})"
-                ));
+                bad(
+                    &[key],
+                    format!("parameter `{key}` must be finite and > 0 (got {v:e})"),
+                );
             }
-        };
-        positive("cell-radius", self.cell_radius_m);
-        positive("shear-modulus", self.shear_modulus_pa);
-        positive("wall-thickness", self.wall_thickness_m);
-        positive("fluid-mass", self.fluid_mass_kg);
-        positive("wall-mass", self.wall_mass_kg);
-        positive("smoothing-length", self.smoothing_length_m);
-        positive("compression-modulus", self.compression_modulus_pa);
-        positive("dt", self.dt_s);
-        positive("wall-fluid-r0", self.wall_fluid_r0_edges);
-        positive("steady-window", self.steady_window_s);
-        positive("max-time", self.max_time_s);
-        positive("neighbour-skin", self.neighbour_skin_h);
-        positive("h-factor", self.h_factor);
-        let mut nonneg = |key: &str, v: f64| {
+        }
+        let nonneg: [(&'static str, f64); 9] = [
+            ("damping", self.damping_n_s_per_m),
+            ("artificial-stress", self.artificial_stress),
+            ("viscosity", self.viscosity_pa_s),
+            ("permeability", self.permeability_m_per_pa_s),
+            ("lj-attraction", self.lj_attraction_n_m),
+            ("lj-repulsion", self.lj_repulsion_n_m),
+            ("bending-stiffness", self.bending_n_m_per_rad),
+            ("relax-time", self.relax_time_s),
+            ("min-time", self.min_time_s),
+        ];
+        for (key, v) in nonneg {
             if v < 0.0 {
-                errs.push(format!("parameter `{key}` must be >= 0 (got {v:e})"));
+                bad(
+                    &[key],
+                    format!("parameter `{key}` must be >= 0 (got {v:e})"),
+                );
             }
-        };
-        nonneg("damping", self.damping_n_s_per_m);
-        nonneg("artificial-stress", self.artificial_stress);
-        nonneg("viscosity", self.viscosity_pa_s);
-        nonneg("permeability", self.permeability_m_per_pa_s);
-        nonneg("lj-attraction", self.lj_attraction_n_m);
-        nonneg("lj-repulsion", self.lj_repulsion_n_m);
-        nonneg("bending-stiffness", self.bending_n_m_per_rad);
-        nonneg("relax-time", self.relax_time_s);
-        nonneg("min-time", self.min_time_s);
+        }
         if self.n_wall < 12 {
-            errs.push(format!(
-                "parameter `n-wall` must be >= 12 (got {})",
-                self.n_wall
-            ));
-        }
-        if self.lj_n1 <= self.lj_n2 || self.lj_n2 == 0 {
-            errs.push(format!(
-                "parameters `lj-n1` > `lj-n2` > 0 required (got {}, {})",
-                self.lj_n1, self.lj_n2
-            ));
-        }
-        if !self.artificial_stress.is_finite() {
-            errs.push("parameter `artificial-stress` must be finite".to_string());
-        }
-        if !(1..=16).contains(&self.artificial_stress_exponent) {
-            errs.push(format!(
-                "parameter `artificial-stress-exponent` must be in 1..=16 (got {})",
-                self.artificial_stress_exponent
-            ));
-        }
-        if self.attraction_cutoff_r0 < 1.0 {
-            errs.push("parameter `attraction-cutoff` must be >= 1 (a multiple of r_0)".to_string());
-        }
-        if !(0.0..1.0).contains(&self.boundary_fraction) || self.boundary_fraction == 0.0 {
-            errs.push("parameter `boundary-fraction` must be in (0, 1)".to_string());
-        }
-        if self.sample_every == 0 || self.monitor_every == 0 || self.self_intersection_every == 0 {
-            errs.push(
-                "parameters `sample-every`, `monitor-every` and `self-intersection-every` must be >= 1"
-                    .to_string(),
+            bad(
+                &["n-wall"],
+                format!("parameter `n-wall` must be >= 12 (got {})", self.n_wall),
             );
         }
+        if self.lj_n1 <= self.lj_n2 || self.lj_n2 == 0 {
+            bad(
+                &["lj-n1", "lj-n2"],
+                format!(
+                    "parameters `lj-n1` > `lj-n2` > 0 required (got {}, {})",
+                    self.lj_n1, self.lj_n2
+                ),
+            );
+        }
+        if !self.artificial_stress.is_finite() {
+            bad(
+                &["artificial-stress"],
+                "parameter `artificial-stress` must be finite".to_string(),
+            );
+        }
+        if !(1..=16).contains(&self.artificial_stress_exponent) {
+            bad(
+                &["artificial-stress-exponent"],
+                format!(
+                    "parameter `artificial-stress-exponent` must be in 1..=16 (got {})",
+                    self.artificial_stress_exponent
+                ),
+            );
+        }
+        if self.attraction_cutoff_r0 < 1.0 {
+            bad(
+                &["attraction-cutoff"],
+                "parameter `attraction-cutoff` must be >= 1 (a multiple of r_0)".to_string(),
+            );
+        }
+        if !(0.0..1.0).contains(&self.boundary_fraction) || self.boundary_fraction == 0.0 {
+            bad(
+                &["boundary-fraction"],
+                "parameter `boundary-fraction` must be in (0, 1)".to_string(),
+            );
+        }
+        let every = [
+            ("sample-every", self.sample_every),
+            ("monitor-every", self.monitor_every),
+            ("self-intersection-every", self.self_intersection_every),
+        ];
+        for (key, n) in every {
+            if n == 0 {
+                bad(&[key], format!("parameter `{key}` must be >= 1"));
+            }
+        }
         if self.state_wall_budget_s.is_nan() || self.state_wall_budget_s < 0.0 {
-            errs.push("parameter `state-wall-budget` must be >= 0 (0: no budget)".to_string());
+            bad(
+                &["state-wall-budget"],
+                "parameter `state-wall-budget` must be >= 0 (0: no budget)".to_string(),
+            );
         }
         for &x in &self.dryness_states {
             if !(x > 0.0 && x <= 1.0) {
-                errs.push(format!(
-                    "parameter `dryness-states`: {x} is not an X/X0 in (0, 1]"
-                ));
+                bad(
+                    &["dryness-states"],
+                    format!("parameter `dryness-states`: {x} is not an X/X0 in (0, 1]"),
+                );
             }
         }
         if self.dryness_states.windows(2).any(|w| w[1] >= w[0]) {
-            errs.push("parameter `dryness-states` must decrease (drying only loses water)".into());
+            bad(
+                &["dryness-states"],
+                "parameter `dryness-states` must decrease (drying only loses water)".into(),
+            );
         }
         if self.wc_spread < 0.0 {
-            errs.push("parameter `wc-spread` must be >= 0".into());
+            bad(&["wc-spread"], "parameter `wc-spread` must be >= 0".into());
         }
         if self.wc_correlation_m <= 0.0 {
-            errs.push("parameter `wc-correlation` must be > 0".into());
+            bad(
+                &["wc-correlation"],
+                "parameter `wc-correlation` must be > 0".into(),
+            );
         }
         if self.pectin_gap_m <= 0.0 {
-            errs.push("parameter `pectin-gap` must be > 0 (cells start apart)".into());
+            bad(
+                &["pectin-gap"],
+                "parameter `pectin-gap` must be > 0 (cells start apart)".into(),
+            );
         }
         if self.silhouette_pixels < 10 {
-            errs.push("parameter `silhouette-pixels` must be >= 10".to_string());
+            bad(
+                &["silhouette-pixels"],
+                "parameter `silhouette-pixels` must be >= 10".to_string(),
+            );
         }
         errs
     }
 }
+
+/// A parameter value [`Params::validate_keyed`] refuses: the keys of the rule, the one a reader
+/// would change first, and what is wrong.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Invalid {
+    pub keys: Vec<&'static str>,
+    pub message: String,
+}
+
+/// An upper limit of a parameter that sizes an allocation (a count, a raster, a list), checked
+/// before anything is allocated. Each is far above any real use; it is there so a typo
+/// (`n-wall = 2000000000`) is an error naming the key instead of an allocation that fails.
+/// Each parameter's doc line says its limit and why.
+#[derive(Clone, Copy, Debug)]
+pub struct Limit {
+    pub key: &'static str,
+    pub max: usize,
+    /// The size the limit bounds: the value, or a list's length.
+    pub size: fn(&Params) -> usize,
+    /// What the number counts, as the message says it.
+    pub what: &'static str,
+    pub why: &'static str,
+}
+
+/// Particles of one cell, wall or fluid: about 1.5 kB each (measured at 51 490 particles), so
+/// 7.5 GB at the limit.
+pub const MAX_PARTICLES_PER_CELL: usize = 5_000_000;
+
+/// The limits of the parameters (the scene's totals are in `crate::scene::size_problems`).
+pub const LIMITS: &[Limit] = &[
+    Limit {
+        key: "n-wall",
+        max: MAX_PARTICLES_PER_CELL,
+        size: |p| p.n_wall,
+        what: "particles",
+        why: "per cell; about 1.5 kB each",
+    },
+    Limit {
+        key: "n-fluid",
+        max: MAX_PARTICLES_PER_CELL,
+        size: |p| p.n_fluid,
+        what: "particles",
+        why: "per cell; about 1.5 kB each",
+    },
+    Limit {
+        key: "wc-patches",
+        max: 10_000,
+        size: |p| p.wc_patches,
+        what: "caps",
+        why: "every wall particle is tested against every cap",
+    },
+    Limit {
+        key: "silhouette-pixels",
+        max: 4_000,
+        size: |p| p.silhouette_pixels,
+        what: "pixels per radius",
+        why: "a raster of (2 x 4000 + 5)^2 pixels is 128 MB",
+    },
+    Limit {
+        key: "dryness-states",
+        max: 1_000,
+        size: |p| p.dryness_states.len(),
+        what: "states",
+        why: "the paper has 9",
+    },
+];
 
 #[cfg(test)]
 mod tests {
@@ -733,5 +879,92 @@ mod tests {
         };
         assert_eq!(p.validate().len(), 3);
         assert!(Params::default().validate().is_empty());
+    }
+
+    /// `n` decreasing dryness states in (0, 1).
+    fn states(n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| 1.0 - (i + 1) as f64 / (n + 1) as f64)
+            .collect()
+    }
+
+    #[test]
+    fn each_limit_holds_at_its_value_and_refuses_one_more_naming_its_key() {
+        let keys: Vec<&str> = Params::info().iter().map(|i| i.key).collect();
+        for l in LIMITS {
+            assert!(keys.contains(&l.key), "{} is not a parameter", l.key);
+            let doc = Params::info()
+                .into_iter()
+                .find(|i| i.key == l.key)
+                .unwrap()
+                .doc;
+            assert!(
+                doc.contains(&format!("At most {}", l.max)),
+                "the doc of `{}` does not say its limit {}: {doc}",
+                l.key,
+                l.max
+            );
+            for (n, refused) in [(l.max, false), (l.max + 1, true)] {
+                let mut p = Params::default();
+                if l.key == "dryness-states" {
+                    p.dryness_states = states(n);
+                } else {
+                    p.set(l.key, &n.to_string()).unwrap();
+                }
+                assert_eq!((l.size)(&p), n, "{}", l.key);
+                let errs: Vec<Invalid> = p
+                    .validate_keyed()
+                    .into_iter()
+                    .filter(|e| e.message.contains("above the limit"))
+                    .collect();
+                if refused {
+                    assert_eq!(errs.len(), 1, "{}: {errs:?}", l.key);
+                    assert_eq!(errs[0].keys, vec![l.key]);
+                    assert!(errs[0].message.contains(&format!("`{}`: {n} ", l.key)));
+                } else {
+                    assert!(errs.is_empty(), "{} = {n}: {errs:?}", l.key);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_problem_names_keys_that_are_parameters() {
+        let keys: Vec<&str> = Params::info().iter().map(|i| i.key).collect();
+        let p = Params {
+            cell_radius_m: -1.0,
+            dt_s: f64::NAN,
+            damping_n_s_per_m: -1.0,
+            n_wall: 3,
+            lj_n1: 4,
+            lj_n2: 6,
+            artificial_stress_exponent: 0,
+            attraction_cutoff_r0: 0.5,
+            boundary_fraction: 1.0,
+            sample_every: 0,
+            monitor_every: 0,
+            self_intersection_every: 0,
+            state_wall_budget_s: -1.0,
+            dryness_states: vec![0.5, 0.7, 2.0],
+            wc_spread: -1.0,
+            wc_correlation_m: 0.0,
+            pectin_gap_m: 0.0,
+            silhouette_pixels: 5,
+            wc_patches: 10_001,
+            ..Params::default()
+        };
+        let errs = p.validate_keyed();
+        assert_eq!(errs.len(), 19, "{errs:#?}");
+        for e in &errs {
+            assert!(!e.keys.is_empty(), "{e:?}");
+            for k in &e.keys {
+                assert!(keys.contains(k), "`{k}` of {e:?} is not a parameter");
+                assert!(
+                    e.message.contains(&format!("`{k}`")),
+                    "{e:?} does not name `{k}`"
+                );
+            }
+        }
+        assert_eq!(p.validate().len(), errs.len());
     }
 }
