@@ -15,6 +15,7 @@ mod harness;
 mod inflation;
 mod manifest;
 mod manifest_errors;
+mod manifest_fuzz;
 mod monitors;
 mod morphometry;
 mod pectin;
