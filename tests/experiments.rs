@@ -43,6 +43,8 @@ fn expected_status(manifest: &str, label: &str) -> Option<&'static str> {
         | ("aggregates", "scene=single wc-seed=1")
         | ("aggregates", "scene=quad wc-seed=3")
         | ("aggregates", "scene=pair wc-seed=1")
+        | ("quad-artificial-stress", "wc-seed=1")
+        | ("quad-artificial-stress", "wc-seed=3")
         | ("permeability", "permeability=2.5e-4")
         | ("permeability", "permeability=2.5e-10")
         | ("quickstart", "permeability=2.5e-5 n-fluid=400 n-wall=300 smoothing-length=1.16e-5")
@@ -123,6 +125,6 @@ fn every_manifest_expands_and_a_sample_of_its_runs_runs_tiny() {
             );
         }
     }
-    // the sample of the eight manifests: first, last, and one per scene and protocol
-    assert_eq!(checked, 18, "sampled runs");
+    // the sample of the nine manifests: first, last, and one per scene and protocol
+    assert_eq!(checked, 20, "sampled runs");
 }
