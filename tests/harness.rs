@@ -504,9 +504,10 @@ fn a_run_killed_at_each_stage_of_publication_leaves_running_json_or_all_records_
         let expect = if done { "1 already recorded" } else { "1 done" };
         assert!(err.contains(expect), "{stage}: {err}");
         assert_eq!(names_in(&dirs[0]), records, "{stage}");
+        // no staging is left; the lock files stay by design (docs/outputs.md, "One owner per run")
         let hidden: Vec<String> = names_in(&out.join("tiny"))
             .into_iter()
-            .filter(|n| n.starts_with('.'))
+            .filter(|n| n.starts_with('.') && n != ".locks")
             .collect();
         assert!(hidden.is_empty(), "{stage}: {hidden:?}");
     }
