@@ -3,6 +3,7 @@
 mod aggregates;
 mod analysis;
 mod binary;
+mod checkpoint;
 mod cli;
 mod common;
 mod dam_break;

@@ -195,6 +195,29 @@ pub trait Observer {
     fn sample(&mut self, s: &Sample, sys: &System) -> bool;
     /// A state measured (the fresh state, then each dryness state), the system as it was.
     fn state(&mut self, _state: &StateOutcome, _sys: &System) {}
+    /// A boundary between two states, after [`Self::state`]: what [`Boundary`] holds and the
+    /// System are all the rest of the run reads, so a checkpoint of them resumes it ([`Resume`]).
+    /// Not called after the last state.
+    fn boundary(&mut self, _at: &Boundary, _sys: &System) {}
+}
+
+/// The protocol's position at a boundary between states: the outcome so far (its states are
+/// the ones measured, so the next is `dry.states[out.states.len() - 1]`) and the fresh masses.
+/// At a boundary the state loop's locals (steady tests, sample history, drain end, watch) are
+/// not yet made, so nothing else of `run` is needed to go on.
+pub struct Boundary<'a> {
+    pub out: &'a DryingOutcome,
+    pub fresh: &'a [f64],
+    /// Wall-clock time of the run so far [s] (a resumed run's states count on from it).
+    pub wall_seconds: f64,
+}
+
+/// A run taken up at a [`Boundary`]: its System restored as it was there, by the caller.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    pub out: DryingOutcome,
+    pub fresh: Vec<f64>,
+    pub wall_seconds: f64,
 }
 
 impl<F: FnMut(&Sample, &System) -> bool> Observer for F {
@@ -226,16 +249,15 @@ fn set_state_flux(
     }
 }
 
-/// Inflates, then dries through every state. `observe` sees every sample (with its state index)
-/// and may stop the run, and sees every state as it is measured.
-pub fn run(
+/// The inflation to the fresh state and its measurement: the outcome with the fresh state and
+/// the fresh masses, or the outcome of a run that ended before it.
+fn to_fresh(
     sys: &mut System,
     cfg: &InflationConfig,
     dry: &DryingConfig,
     observe: &mut dyn Observer,
-) -> DryingOutcome {
-    let clock = Instant::now();
-    let n_cells = sys.state.cells.len();
+    clock: &Instant,
+) -> Result<(DryingOutcome, Vec<f64>), DryingOutcome> {
     let mut fresh_window = RecentSamples::new(cfg.window);
     let infl = inflation::run(sys, cfg, &mut |smp, sys| {
         fresh_window.push(smp.clone());
@@ -247,7 +269,7 @@ pub fn run(
         states: Vec::new(),
     };
     if !matches!(out.status, Status::Done) {
-        return out;
+        return Err(out);
     }
     let fresh: Vec<f64> = match dry.fresh_mass {
         FreshMass::Inflated => out
@@ -260,13 +282,7 @@ pub fn run(
     };
     let w0 = fresh_window.to_vec();
     drop(fresh_window);
-    let fresh_x = |sys: &System| -> f64 {
-        (0..n_cells)
-            .map(|c| sys.state.fluid_mass(c) / fresh[c])
-            .sum::<f64>()
-            / n_cells as f64
-    };
-    sys.x_over_x0 = fresh_x(sys).min(1.0);
+    sys.x_over_x0 = mean_x(sys, &fresh).min(1.0);
     out.states.push(StateOutcome {
         index: 0,
         x_target: 1.0,
@@ -283,7 +299,41 @@ pub fn run(
         smoothing::set_reference_volumes(&mut sys.state.fluid);
         sys.h_update = mode;
     }
-    for (k, &x_target) in dry.states.iter().enumerate() {
+    Ok((out, fresh))
+}
+
+/// Inflates, then dries through every state. `observe` sees every sample (with its state index)
+/// and may stop the run, and sees every state as it is measured and every boundary between two.
+/// With `resume`, the run goes on from that boundary (`sys` restored as it was there).
+pub fn run(
+    sys: &mut System,
+    cfg: &InflationConfig,
+    dry: &DryingConfig,
+    observe: &mut dyn Observer,
+    resume: Option<Resume>,
+) -> DryingOutcome {
+    let clock = Instant::now();
+    let resumed = resume.is_some();
+    let (mut out, fresh, wall_before) = match resume {
+        Some(r) => (r.out, r.fresh, r.wall_seconds),
+        None => match to_fresh(sys, cfg, dry, observe, &clock) {
+            Ok((out, fresh)) => (out, fresh, 0.0),
+            Err(out) => return out,
+        },
+    };
+    let wall = || wall_before + clock.elapsed().as_secs_f64();
+    let n_cells = sys.state.cells.len();
+    // a resumed run starts at the boundary its checkpoint was taken at
+    if !resumed && !dry.states.is_empty() {
+        let at = Boundary {
+            out: &out,
+            fresh: &fresh,
+            wall_seconds: wall(),
+        };
+        observe.boundary(&at, sys);
+    }
+    let measured = out.states.len().saturating_sub(1);
+    for (k, &x_target) in dry.states.iter().enumerate().skip(measured) {
         let index = k + 1;
         let turgor = dry.turgor0 * x_target;
         set_state_flux(sys, dry.protocol, &fresh, x_target, turgor);
@@ -350,7 +400,7 @@ pub fn run(
             let crossing = sys.flux.iter().any(|f| f.on || f.drain_to.is_some());
             sys.step();
             if crossing {
-                sys.x_over_x0 = fresh_x(sys).min(1.0);
+                sys.x_over_x0 = mean_x(sys, &fresh).min(1.0);
             }
         }
         for f in &mut sys.flux {
@@ -366,9 +416,26 @@ pub fn run(
             steady,
             time_to_steady_s: time_to_steady,
             t_s: sys.state.t,
-            wall_seconds: clock.elapsed().as_secs_f64(),
+            wall_seconds: wall(),
         });
         observe.state(out.states.last().expect("this state"), sys);
+        if index < dry.states.len() {
+            let at = Boundary {
+                out: &out,
+                fresh: &fresh,
+                wall_seconds: wall(),
+            };
+            observe.boundary(&at, sys);
+        }
     }
     out
+}
+
+/// The mean over the cells of M / M_fresh.
+fn mean_x(sys: &System, fresh: &[f64]) -> f64 {
+    let n = sys.state.cells.len();
+    (0..n)
+        .map(|c| sys.state.fluid_mass(c) / fresh[c])
+        .sum::<f64>()
+        / n as f64
 }

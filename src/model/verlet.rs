@@ -9,7 +9,7 @@
 
 use crate::model::neighbours::PairList;
 use crate::model::parallel::{self, MaxNonNegative};
-use crate::model::state::{CellRange, State};
+use crate::model::state::{CellRange, FluidState, State, WallState};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -21,6 +21,16 @@ use std::ops::Range;
 pub struct Displacement {
     pub wall: f64,
     pub fluid: f64,
+}
+
+/// What a list build was built from: the positions and smoothing lengths at the build, and
+/// how many builds there have been (0: none yet, the references empty).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct References {
+    pub x_wall: Vec<DVec3>,
+    pub x_fluid: Vec<DVec3>,
+    pub h: Vec<f64>,
+    pub rebuilds: u64,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -96,6 +106,43 @@ impl Neighbourhood {
     /// The wall and fluid positions at the last build (empty before the first).
     pub fn reference_positions(&self) -> (&[DVec3], &[DVec3]) {
         (&self.x_wall_ref, &self.x_fluid_ref)
+    }
+
+    /// Each fluid particle's h at the last build (empty before the first).
+    pub fn reference_h(&self) -> &[f64] {
+        &self.h_ref
+    }
+
+    /// Builds the lists again from what an earlier build was built from (a checkpoint's
+    /// reference positions and h, and its build count), so a resumed run has the lists an
+    /// uninterrupted one had: the same rows in the same order (each sorted by index), the same
+    /// references for the next stale check. `s` gives the cells and the particle counts.
+    pub fn rebuild_from(&mut self, s: &State, refs: References, support: f64) {
+        let References {
+            x_wall,
+            x_fluid,
+            h,
+            rebuilds,
+        } = refs;
+        if rebuilds > 0 {
+            let at = State {
+                wall: WallState {
+                    x: x_wall,
+                    cell: s.wall.cell.clone(),
+                    ..Default::default()
+                },
+                fluid: FluidState {
+                    x: x_fluid,
+                    h,
+                    cell: s.fluid.cell.clone(),
+                    ..Default::default()
+                },
+                cells: s.cells.clone(),
+                ..Default::default()
+            };
+            self.build(&at, h_max(&at), support);
+        }
+        self.rebuilds = rebuilds;
     }
 
     /// Rebuilds the lists now (benchmarks time the build with this).
@@ -312,6 +359,66 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn lists_rebuilt_from_their_references_are_the_lists_built_there() {
+        let mut rng = SplitMix64::new(5);
+        let (nw, nf) = (120, 200);
+        let h: Vec<f64> = (0..nf).map(|_| 0.5 + 0.2 * rng.uniform()).collect();
+        let mut s = State {
+            wall: WallState {
+                x: cloud(&mut rng, nw),
+                cell: vec![0; nw],
+                ..Default::default()
+            },
+            fluid: FluidState {
+                x: cloud(&mut rng, nf),
+                h,
+                cell: vec![0; nf],
+                ..Default::default()
+            },
+            cells: vec![CellRange {
+                wall: 0..nw,
+                fluid: 0..nf,
+            }],
+            ..Default::default()
+        };
+        let mut nb = Neighbourhood::new(true, true, 1.0, 0.4);
+        nb.ww_range = 0.8;
+        nb.update(&s, 2.0);
+        nb.update(&s, 2.0);
+        // the particles moved on inside the skin (no rebuild): the lists are still the old ones
+        for x in s.wall.x.iter_mut().chain(s.fluid.x.iter_mut()) {
+            *x += DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.05;
+        }
+        assert!(!nb.update(&s, 2.0));
+        let (w, f) = nb.reference_positions();
+        let refs = References {
+            x_wall: w.to_vec(),
+            x_fluid: f.to_vec(),
+            h: nb.reference_h().to_vec(),
+            rebuilds: nb.rebuilds,
+        };
+        let mut again = Neighbourhood::new(true, true, 1.0, 0.4);
+        again.ww_range = 0.8;
+        again.rebuild_from(&s, refs, 2.0);
+        let rows = |n: &Neighbourhood| {
+            [&n.ff, &n.fw, &n.wf, &n.ww, &n.wx].map(|l| (l.offsets.clone(), l.idx.clone()))
+        };
+        assert_eq!(rows(&again), rows(&nb));
+        assert_eq!(
+            (
+                &again.wf_entry,
+                &again.fw_owner,
+                again.rebuilds,
+                again.ff_range
+            ),
+            (&nb.wf_entry, &nb.fw_owner, nb.rebuilds, nb.ff_range)
+        );
+        assert_eq!(again.reference_positions(), nb.reference_positions());
+        assert_eq!(again.reference_h(), nb.reference_h());
+        assert!(nb.ff.idx.len() > nf && nb.fw.idx.len() > nf && nb.ww.idx.len() > nw);
     }
 
     fn built_x(s: &State, wall: bool, k: usize) -> DVec3 {

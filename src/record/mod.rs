@@ -2,6 +2,7 @@
 //! provenance, and atomic publication: a file appears under its final name only when complete,
 //! and a run's folder holds its records only once all of them are complete (`publish_dir`).
 
+pub mod checkpoint;
 pub mod frames;
 pub mod lock;
 pub mod provenance;

@@ -5,16 +5,17 @@
 //! mistake for a finished one, and no table of an unfinished run.
 
 use crate::manifest::{FrameField, FrameTime, RunSpec};
-use crate::model::drying::{CellState, Observer, StateOutcome};
+use crate::model::drying::{Boundary, CellState, Observer, Resume, StateOutcome};
 use crate::model::inflation::Sample;
 use crate::model::measure::morphometry::Outline;
 use crate::model::system::System;
+use crate::record::checkpoint::{self, system::Snapshot};
 use crate::record::rows::{ShapeId, ShapeRow, StateRow};
 use crate::record::run_json::finite;
 use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, SHAPES, STATES};
 use crate::record::table::{Table, Values};
-use crate::record::{self, RUNNING, RunRecord, RunStatus, Running, Summary, provenance};
-use crate::runner::single;
+use crate::record::{self, RUNNING, RunRecord, RunStatus, Running, Summary, lock, provenance};
+use crate::runner::single::{self, RunError};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -68,8 +69,9 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         Err(e) => return failed(format!("cannot start {} threads: {e}", ctx.threads)),
     };
     let metadata = metadata(ctx, spec);
+    let ckpt = checkpoint::path(ctx.out, ctx.experiment, &spec.id);
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        pool.install(|| simulate_and_record(spec, &staged, &metadata, progress))
+        pool.install(|| simulate_and_record(spec, &staged, &ckpt, &metadata, progress))
     }));
     let cpu: f64 = tids
         .lock()
@@ -130,7 +132,33 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         let _ = std::fs::remove_dir_all(&staged);
         return failed(format!("cannot publish {}: {e}", dir.display()));
     }
+    // the run is over (whatever its status): its checkpoint has nothing left to resume. A kill
+    // before this leaves one beside a finished run, which `clear_finished_checkpoints` removes
+    let _ = checkpoint::remove(&ckpt);
     exec
+}
+
+/// Removes the checkpoints of an experiment's runs that are over (their run.json published) and
+/// that no live process holds: what a run killed between publishing its records and removing
+/// its checkpoint left.
+pub fn clear_finished_checkpoints(out: &Path, experiment: &str) {
+    let dir = record::experiment_dir(out, experiment).join(checkpoint::DIR);
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(id) = name
+            .strip_prefix("run_id=")
+            .and_then(|n| n.strip_suffix(".ckpt"))
+        else {
+            continue;
+        };
+        let run = record::run_dir(out, experiment, id);
+        if record::is_run_id(id)
+            && matches!(record::run_state(&run), record::RunState::Ended(..))
+            && !lock::is_held(&run)
+        {
+            let _ = checkpoint::remove(&e.path());
+        }
+    }
 }
 
 /// Clears what an interrupted attempt left (its folder and its staging), marks the run as
@@ -356,7 +384,8 @@ fn push_frame(t: &mut Table, run_id: &str, frame: u64, sys: &System, fields: &[F
 }
 
 /// The observer of a run: every sample a series row (and the progress bar), and the frames the
-/// recording asks for at their times and at every measured state.
+/// recording asks for at their times and at every measured state; a checkpoint at every
+/// boundary between states.
 struct Recorder<'a> {
     spec: &'a RunSpec,
     progress: Progress<'a>,
@@ -368,6 +397,55 @@ struct Recorder<'a> {
     frame_no: u64,
     /// A series row that did not fit the schema (ends the run).
     bad_row: Option<String>,
+    /// Where the run's checkpoint goes, and what became of the last write that failed (the run
+    /// goes on without it: a full disk costs the resume, not the run).
+    checkpoint: &'a Path,
+    checkpoint_error: Option<String>,
+}
+
+impl<'a> Recorder<'a> {
+    /// A recorder with no rows yet.
+    fn new(spec: &'a RunSpec, progress: Progress<'a>, checkpoint: &'a Path) -> Recorder<'a> {
+        let frame_times = &spec.recording.frames;
+        let mut pending: Vec<f64> = frame_times
+            .iter()
+            .filter_map(|f| match f {
+                FrameTime::Start => Some(0.0),
+                FrameTime::At(t) => Some(*t),
+                FrameTime::End | FrameTime::States => None,
+            })
+            .collect();
+        pending.sort_by(f64::total_cmp);
+        pending.dedup();
+        Recorder {
+            spec,
+            progress,
+            series: Table::new(SERIES),
+            frames: Table::new(&frame_schema(&spec.recording.fields)),
+            pending,
+            at_states: frame_times.contains(&FrameTime::States),
+            frame_no: 0,
+            bad_row: None,
+            checkpoint,
+            checkpoint_error: None,
+        }
+    }
+
+    /// The run's checkpoint, checked and read into this recorder (its rows and frame
+    /// bookkeeping) and what the protocol resumes from; `Err` says why a checkpoint there was
+    /// refused (then it is removed and the run starts over).
+    fn restore(&mut self) -> Result<Option<(Snapshot, Resume)>, String> {
+        let Some((_, payload)) = checkpoint::read(self.checkpoint, &self.spec.id)? else {
+            return Ok(None);
+        };
+        let empty = Recorder::new(self.spec, self.progress, self.checkpoint);
+        let c = checkpoint::decode(&payload, empty.series, empty.frames)?;
+        self.series = c.series;
+        self.frames = c.frames;
+        self.pending = c.pending;
+        self.frame_no = c.frame_no;
+        Ok(Some((c.system, c.resume)))
+    }
 }
 
 impl Recorder<'_> {
@@ -405,38 +483,73 @@ impl Observer for Recorder<'_> {
             self.frame(sys);
         }
     }
+
+    fn boundary(&mut self, at: &Boundary, sys: &System) {
+        let rec = checkpoint::Recorded {
+            series: &self.series,
+            frames: &self.frames,
+            pending: &self.pending,
+            frame_no: self.frame_no,
+        };
+        let payload = checkpoint::encode(sys, at, &rec);
+        let progress = checkpoint::Progress {
+            measured: at.out.states.len() as u32,
+            states: self.spec.params.dryness_states.len() as u32,
+            t_s: sys.state.t,
+            step: sys.state.step,
+        };
+        let written = checkpoint::write(self.checkpoint, &self.spec.id, &progress, &payload);
+        if let Err(e) = written {
+            self.checkpoint_error = Some(format!(
+                "the checkpoint after state {} was not written: {e}",
+                progress.measured - 1
+            ));
+        }
+    }
 }
 
 fn simulate_and_record(
     spec: &RunSpec,
     dir: &Path,
+    ckpt: &Path,
     metadata: &[(String, String)],
     progress: Progress,
 ) -> Result<Execution, String> {
     let threads = rayon::current_num_threads();
     let frame_times = &spec.recording.frames;
-    let mut pending: Vec<f64> = frame_times
-        .iter()
-        .filter_map(|f| match f {
-            FrameTime::Start => Some(0.0),
-            FrameTime::At(t) => Some(*t),
-            FrameTime::End | FrameTime::States => None,
-        })
-        .collect();
-    pending.sort_by(f64::total_cmp);
-    pending.dedup();
-    let mut rec = Recorder {
-        spec,
-        progress,
-        series: Table::new(SERIES),
-        frames: Table::new(&frame_schema(&spec.recording.fields)),
-        pending,
-        at_states: frame_times.contains(&FrameTime::States),
-        frame_no: 0,
-        bad_row: None,
+    checkpoint::remove_partials(ckpt);
+    let mut notes = Vec::new();
+    let mut rec = Recorder::new(spec, progress, ckpt);
+    let from = rec.restore().unwrap_or_else(|why| {
+        notes.push(format!("its checkpoint was refused ({why}): started over"));
+        let _ = checkpoint::remove(ckpt);
+        rec = Recorder::new(spec, progress, ckpt);
+        None
+    });
+    if let Some((snapshot, _)) = &from {
+        let (t, step) = snapshot.time();
+        notes.push(format!(
+            "resumed from its checkpoint at step {step}, t = {:.4} us",
+            t * 1e6
+        ));
+    }
+    let run = |rec: &mut Recorder, from| {
+        single::run_from(&spec.params, spec.scene, spec.protocol, threads, rec, from)
     };
-    let res = single::run_observed(&spec.params, spec.scene, spec.protocol, threads, &mut rec)
-        .map_err(|errs| errs.join("; "))?;
+    let res = match run(&mut rec, from) {
+        Ok(r) => r,
+        Err(RunError::Invalid(errs)) => return Err(errs.join("; ")),
+        Err(RunError::Misfit(why)) => {
+            notes.clear();
+            notes.push(format!("its checkpoint was refused ({why}): started over"));
+            let _ = checkpoint::remove(ckpt);
+            rec = Recorder::new(spec, progress, ckpt);
+            run(&mut rec, None).map_err(|e| format!("{e:?}"))?
+        }
+    };
+    let mut res = res;
+    res.warnings.extend(notes);
+    res.warnings.extend(rec.checkpoint_error.take());
     if let Some(e) = rec.bad_row.take() {
         return Err(e);
     }

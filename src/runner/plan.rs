@@ -147,6 +147,7 @@ fn wanted(state: &RunState, opts: &RunOptions) -> bool {
 pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Report> {
     write_plan(exp, &opts.out)?;
     record::clear_dead_staging(&opts.out, &exp.name)?;
+    execute::clear_finished_checkpoints(&opts.out, &exp.name);
     let Selection {
         todo,
         skipped,

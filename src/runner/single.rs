@@ -4,11 +4,12 @@
 //! caller's observer.
 
 use crate::manifest::Protocol;
-use crate::model::drying::{self, DryingConfig, StateOutcome};
+use crate::model::drying::{self, DryingConfig, Resume, StateOutcome};
 use crate::model::inflation::{Outcome, Sample, Status};
 use crate::model::limits::Limits;
 use crate::model::params::{HUpdate, HUpdateStart, Params};
 use crate::model::system::System;
+use crate::record::checkpoint::system::Snapshot;
 use crate::record::run_json::{LimitsRecord, StateSummary, finite};
 use crate::record::{RunStatus, Summary};
 use crate::scene::{self, Scene};
@@ -82,14 +83,49 @@ pub fn run_observed(
     threads: usize,
     observe: &mut dyn drying::Observer,
 ) -> Result<SimulateResult, Vec<String>> {
+    run_from(p, scene_kind, protocol, threads, observe, None).map_err(|e| match e {
+        RunError::Invalid(errs) => errs,
+        RunError::Misfit(why) => vec![why],
+    })
+}
+
+/// Why [`run_from`] did not run.
+#[derive(Debug)]
+pub enum RunError {
+    /// The parameters do not make a scene.
+    Invalid(Vec<String>),
+    /// The checkpoint to resume from does not fit the scene (nothing was simulated).
+    Misfit(String),
+}
+
+/// [`run_observed`], resumed from a checkpoint's System snapshot and protocol position when
+/// `from` has them (the scene is built from the parameters as always, then the snapshot put
+/// into it).
+pub fn run_from(
+    p: &Params,
+    scene_kind: Scene,
+    protocol: Protocol,
+    threads: usize,
+    observe: &mut dyn drying::Observer,
+    from: Option<(Snapshot, Resume)>,
+) -> Result<SimulateResult, RunError> {
     let start = Instant::now();
     let dries = protocol == Protocol::Drying;
-    let mut built = scene::build(p, scene_kind, dries)?;
+    let mut built = scene::build(p, scene_kind, dries).map_err(RunError::Invalid)?;
     let terms = scene::term_names(p, scene_kind.n_cells(), dries);
     let pectin_pairs = built.pectin_pairs;
     let cfg = scene::inflation_config(p, &built);
     let dry = drying_config(p, protocol, &built.system);
-    let outcome = drying::run(&mut built.system, &cfg, &dry, observe);
+    let resume = match from {
+        Some((snapshot, resume)) => {
+            snapshot
+                .apply(&mut built.system)
+                .map_err(RunError::Misfit)?;
+            Some(resume)
+        }
+        None => None,
+    };
+    let outcome = drying::run(&mut built.system, &cfg, &dry, observe, resume);
     let status = outcome.status.clone();
     let mut outcome_inflation = outcome.inflation;
     // a drying run's status, steps and simulated time are the whole run's

@@ -2,7 +2,7 @@
 
 use super::{Error, emit, load};
 use crate::cli::ExpandArgs;
-use crate::record::{self, RunState};
+use crate::record::{self, RunState, checkpoint};
 use std::collections::BTreeMap;
 
 pub fn status(args: ExpandArgs) -> Result<(), Error> {
@@ -13,9 +13,32 @@ pub fn status(args: ExpandArgs) -> Result<(), Error> {
     for r in &exp.runs {
         let st = record::run_state(&record::run_dir(out, &exp.name, &r.id));
         *counts.entry(st.name()).or_default() += 1;
+        // how far an unfinished run got, by its checkpoint's header
+        let got = || {
+            let p = checkpoint::peek(&checkpoint::path(out, &exp.name, &r.id))?;
+            Some(format!(
+                "checkpoint after state {} of {} (t = {:.3} us, step {})",
+                p.measured.saturating_sub(1),
+                p.states,
+                p.t_s * 1e6,
+                p.step
+            ))
+        };
         match &st {
             RunState::Running(pid) => {
-                lines.push_str(&format!("  {} {} running (pid {pid})\n", r.id, r.label))
+                let got = got().map(|g| format!(", {g}")).unwrap_or_default();
+                lines.push_str(&format!(
+                    "  {} {} running (pid {pid}){got}\n",
+                    r.id, r.label
+                ))
+            }
+            RunState::Interrupted | RunState::Pending if let Some(g) = got() => {
+                lines.push_str(&format!(
+                    "  {} {} {}: resumes from its {g}\n",
+                    r.id,
+                    r.label,
+                    st.name()
+                ))
             }
             _ => {
                 if let Some(why) = st.reason() {
