@@ -4,16 +4,23 @@
 //! interrupted, refuses a torn or altered checkpoint (and starts over), and leaves none behind.
 
 use crate::common::small_params;
+use crate::harness::{columns_text, names_in, run_dirs};
 use cellsph::manifest::Protocol;
 use cellsph::model::drying::{Boundary, Observer, StateOutcome};
 use cellsph::model::inflation::Sample;
 use cellsph::model::params::{HUpdate, Params};
 use cellsph::model::system::System;
+use cellsph::record::KILL_AT;
 use cellsph::record::checkpoint::{self, Recorded};
+use cellsph::record::schemas::STATES;
 use cellsph::record::schemas::{FRAMES, SERIES};
 use cellsph::record::table::Table;
 use cellsph::runner::single;
 use cellsph::scene::Scene;
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
 
 /// A small cell dried to three states, the h update switched on at the fresh state.
 fn params() -> Params {
@@ -159,4 +166,213 @@ fn a_payload_that_is_cut_or_does_not_fit_the_scene_is_refused() {
         Some((c.system, c.resume)),
     );
     assert!(matches!(r, Err(single::RunError::Misfit(_))));
+}
+
+const DRYING: &str = r#"
+name = "ck"
+[base]
+scene = "single"
+protocol = "drying"
+[base.params]
+n-wall = 300
+n-fluid = 400
+smoothing-length = "11.6 um"
+lj-resolution-scaling = true
+relax-time = "1 us"
+max-time = "2 us"
+min-time = "1 us"
+permeability = 2.5e-5
+dryness-states = "0.9, 0.8, 0.7"
+state-min-time = "2 us"
+state-max-time = "3 us"
+h-update = "per_particle"
+[recording]
+every = 25
+frames = ["start", 6e-6, "states", "end"]
+fields = ["pressure", "smoothing_length", "velocity"]
+"#;
+
+fn harness() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+/// `harness run` of the manifest `m` into `out`, with `env` set.
+fn run_cmd(m: &Path, out: &Path, env: &[(&str, &str)]) -> Command {
+    let mut c = harness();
+    c.arg("run")
+        .arg(m)
+        .arg("--out")
+        .arg(out)
+        .args(["--quiet", "--threads", "1"]);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c
+}
+
+/// The experiment's checkpoint folder and what is in it.
+fn checkpoints(out: &Path) -> (PathBuf, Vec<String>) {
+    let dir = out.join("ck").join(checkpoint::DIR);
+    (dir.clone(), names_in(&dir))
+}
+
+/// The records of a run never interrupted (made once, shared by the tests).
+fn reference() -> &'static Path {
+    static REF: OnceLock<tempfile::TempDir> = OnceLock::new();
+    REF.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let m = dir.path().join("m.toml");
+        std::fs::write(&m, DRYING).unwrap();
+        let out = dir.path().join("runs");
+        let r = run_cmd(&m, &out, &[]).output().unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        dir
+    })
+    .path()
+}
+
+/// Asserts the records under `out` are the reference's, bit for bit (the wall-clock times of
+/// states.parquet aside), that the run's summary notes `note`, and that no checkpoint is left.
+fn assert_same_as_reference(out: &Path, note: &str, case: &str) {
+    let (a, b) = (
+        run_dirs(&reference().join("runs"), "ck"),
+        run_dirs(out, "ck"),
+    );
+    assert_eq!(a.len(), 1);
+    assert_eq!(
+        a.iter().map(|d| d.file_name()).collect::<Vec<_>>(),
+        b.iter().map(|d| d.file_name()).collect::<Vec<_>>()
+    );
+    let (a, b) = (&a[0], &b[0]);
+    for f in ["series.parquet", "frames.parquet", "shapes.parquet"] {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{case}: {f} differs byte for byte"
+        );
+    }
+    let skip = ["wall_seconds"];
+    let (ca, cb) = (
+        columns_text(&a.join("states.parquet"), &skip),
+        columns_text(&b.join("states.parquet"), &skip),
+    );
+    assert_eq!(ca.len(), STATES.len() - skip.len());
+    for ((name, x), (_, y)) in ca.iter().zip(&cb) {
+        assert_eq!(x, y, "{case}: states column {name}");
+    }
+    let rec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("run.json")).unwrap()).unwrap();
+    assert_eq!(rec["status"], "done", "{case}");
+    let notes = rec["summary"]["warnings"].to_string();
+    assert!(notes.contains(note), "{case}: {notes}");
+    let (_, left) = checkpoints(out);
+    assert!(left.is_empty(), "{case}: {left:?} left behind");
+}
+
+#[test]
+fn a_killed_drying_run_resumes_from_its_last_checkpoint_to_the_same_bits() {
+    // the reference's own run left no checkpoint
+    let (_, left) = checkpoints(&reference().join("runs"));
+    assert!(left.is_empty(), "{left:?}");
+    let rec =
+        std::fs::read_to_string(run_dirs(&reference().join("runs"), "ck")[0].join("run.json"));
+    assert!(
+        !rec.unwrap().contains("checkpoint"),
+        "an uninterrupted run resumed nothing"
+    );
+    // killed (SIGKILL) just after the checkpoint after state 1 was renamed into place; in the
+    // middle of writing the one after state 2 (the one after state 1 then is the last whole
+    // one); and from outside, as soon as the first checkpoint appeared
+    for case in ["checkpoint:2", "checkpoint-torn:3", "outside"] {
+        let dir = tempfile::tempdir().unwrap();
+        let m = dir.path().join("m.toml");
+        std::fs::write(&m, DRYING).unwrap();
+        let out = dir.path().join("runs");
+        let (ckdir, _) = checkpoints(&out);
+        if case == "outside" {
+            let mut child = run_cmd(&m, &out, &[]).spawn().unwrap();
+            let start = std::time::Instant::now();
+            while !names_in(&ckdir).iter().any(|n| n.ends_with(".ckpt")) {
+                assert!(start.elapsed().as_secs() < 120, "no checkpoint appeared");
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+            child.kill().unwrap();
+            child.wait().unwrap();
+        } else {
+            let killed = run_cmd(&m, &out, &[(KILL_AT, case)]).output().unwrap();
+            assert_eq!(
+                killed.status.signal(),
+                Some(9),
+                "{case}: the hook kills the run"
+            );
+        }
+        let names = names_in(&ckdir);
+        assert_eq!(
+            names.iter().filter(|n| n.ends_with(".ckpt")).count(),
+            1,
+            "{case}"
+        );
+        if case == "checkpoint-torn:3" {
+            assert!(names.iter().any(|n| n.ends_with(".partial")), "{names:?}");
+        }
+        let text = String::from_utf8_lossy(
+            &harness()
+                .arg("status")
+                .arg(&m)
+                .arg("--out")
+                .arg(&out)
+                .output()
+                .unwrap()
+                .stdout,
+        )
+        .to_string();
+        assert!(text.contains("interrupted  1"), "{case}: {text}");
+        if case != "outside" {
+            assert!(
+                text.contains("checkpoint after state 1 of 3"),
+                "{case}: {text}"
+            );
+        }
+        let again = run_cmd(&m, &out, &[]).output().unwrap();
+        let err = String::from_utf8_lossy(&again.stderr);
+        assert!(
+            again.status.success() && err.contains("1 done"),
+            "{case}: {err}"
+        );
+        assert_same_as_reference(&out, "resumed from its checkpoint", case);
+    }
+}
+
+#[test]
+fn a_torn_or_altered_checkpoint_is_refused_and_the_run_starts_over() {
+    type Spoil = fn(&mut Vec<u8>);
+    let cases: [(&str, Spoil); 3] = [
+        ("cut short", |b| b.truncate(b.len() / 2)),
+        ("one bit flipped", |b| {
+            let k = b.len() / 2;
+            b[k] ^= 0x10
+        }),
+        ("empty", |b| b.clear()),
+    ];
+    for (case, spoil) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let m = dir.path().join("m.toml");
+        std::fs::write(&m, DRYING).unwrap();
+        let out = dir.path().join("runs");
+        let killed = run_cmd(&m, &out, &[(KILL_AT, "checkpoint:2")])
+            .output()
+            .unwrap();
+        assert_eq!(killed.status.signal(), Some(9));
+        let (ckdir, names) = checkpoints(&out);
+        let file = ckdir.join(&names[0]);
+        let mut bytes = std::fs::read(&file).unwrap();
+        spoil(&mut bytes);
+        std::fs::write(&file, bytes).unwrap();
+        let again = run_cmd(&m, &out, &[]).output().unwrap();
+        let err = String::from_utf8_lossy(&again.stderr);
+        assert!(
+            again.status.success() && err.contains("1 done"),
+            "{case}: {err}"
+        );
+        assert_same_as_reference(&out, "its checkpoint was refused", case);
+    }
 }

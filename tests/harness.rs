@@ -48,7 +48,7 @@ fn status_text(manifest: &Path, out: &Path) -> String {
 }
 
 /// The run folders (`run_id=*`) of an experiment, sorted; hidden staging folders left out.
-fn run_dirs(out: &Path, exp: &str) -> Vec<PathBuf> {
+pub fn run_dirs(out: &Path, exp: &str) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(out.join(exp))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -335,7 +335,7 @@ wc-seed = [1, 2]
 
 /// The columns of a Parquet file as text, one string per column (every value, nulls included),
 /// leaving out `skip`.
-fn columns_text(path: &Path, skip: &[&str]) -> Vec<(String, String)> {
+pub fn columns_text(path: &Path, skip: &[&str]) -> Vec<(String, String)> {
     let f = std::fs::File::open(path).unwrap();
     let reader = ParquetRecordBatchReaderBuilder::try_new(f)
         .unwrap()
@@ -433,7 +433,7 @@ fn results_do_not_depend_on_the_threads_or_the_jobs() {
 }
 
 /// The files and folders directly in `dir`, by name.
-fn names_in(dir: &Path) -> Vec<String> {
+pub fn names_in(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .map(|it| {
             it.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
