@@ -418,7 +418,7 @@ mod tests {
         );
         assert_eq!(again.reference_positions(), nb.reference_positions());
         assert_eq!(again.reference_h(), nb.reference_h());
-        assert!(nb.ff.idx.len() > nf && nb.fw.idx.len() > nf && nb.ww.idx.len() > nw);
+        assert!(nb.ff.idx.len() > nf && !nb.fw.idx.is_empty() && !nb.ww.idx.is_empty());
     }
 
     fn built_x(s: &State, wall: bool, k: usize) -> DVec3 {

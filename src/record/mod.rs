@@ -27,7 +27,8 @@ pub const PARTIAL: &str = ".partial";
 /// (SIGKILL), for the tests that check what a run killed at that moment leaves: `write:<file>`
 /// (the file written and synced under its temporary name, not renamed), `written:<file>` (just
 /// renamed into place), `prepared` (the run's folder holds running.json and its staging folder
-/// is empty), `swapped` (the records swapped in, the old folder not yet removed). Unset, it costs
+/// is empty), `swapped` (the records swapped in, the old folder not yet removed), and a drying
+/// run's `checkpoint:<k>` / `checkpoint-torn:<k>` (checkpoint::write). Unset, it costs
 /// one lookup per published file.
 pub const KILL_AT: &str = "CELLSPH_KILL_AT";
 
