@@ -249,15 +249,15 @@ fn set_state_flux(
     }
 }
 
-/// The inflation to the fresh state and its measurement: the outcome with the fresh state and
-/// the fresh masses, or the outcome of a run that ended before it.
+/// The inflation to the fresh state and its measurement: the outcome with the fresh state, and
+/// the fresh masses (none when the run ended before it).
 fn to_fresh(
     sys: &mut System,
     cfg: &InflationConfig,
     dry: &DryingConfig,
     observe: &mut dyn Observer,
     clock: &Instant,
-) -> Result<(DryingOutcome, Vec<f64>), DryingOutcome> {
+) -> (DryingOutcome, Option<Vec<f64>>) {
     let mut fresh_window = RecentSamples::new(cfg.window);
     let infl = inflation::run(sys, cfg, &mut |smp, sys| {
         fresh_window.push(smp.clone());
@@ -269,7 +269,7 @@ fn to_fresh(
         states: Vec::new(),
     };
     if !matches!(out.status, Status::Done) {
-        return Err(out);
+        return (out, None);
     }
     let fresh: Vec<f64> = match dry.fresh_mass {
         FreshMass::Inflated => out
@@ -299,7 +299,7 @@ fn to_fresh(
         smoothing::set_reference_volumes(&mut sys.state.fluid);
         sys.h_update = mode;
     }
-    Ok((out, fresh))
+    (out, Some(fresh))
 }
 
 /// Inflates, then dries through every state. `observe` sees every sample (with its state index)
@@ -317,8 +317,8 @@ pub fn run(
     let (mut out, fresh, wall_before) = match resume {
         Some(r) => (r.out, r.fresh, r.wall_seconds),
         None => match to_fresh(sys, cfg, dry, observe, &clock) {
-            Ok((out, fresh)) => (out, fresh, 0.0),
-            Err(out) => return out,
+            (out, Some(fresh)) => (out, fresh, 0.0),
+            (out, None) => return out,
         },
     };
     let wall = || wall_before + clock.elapsed().as_secs_f64();
