@@ -83,13 +83,33 @@ fn bits(sys: &System) -> Vec<u64> {
 
 #[test]
 fn a_run_resumed_from_each_boundarys_checkpoint_goes_on_exactly_as_the_run_that_wrote_it() {
-    let p = params();
+    resumes_exactly(&params(), Scene::Single);
+}
+
+#[test]
+fn an_aggregate_resumed_from_its_checkpoint_goes_on_exactly_as_the_run_that_wrote_it() {
+    // a quad: pectin springs and cell-cell repulsion (the lists across cells) as well
+    let mut p = small_params(200, 250);
+    p.relax_time_s = 1e-6;
+    p.min_time_s = 1e-6;
+    p.max_time_s = 2e-6;
+    p.dryness_states = vec![0.9, 0.8];
+    p.state_min_time_s = 1e-6;
+    p.state_max_time_s = 2e-6;
+    resumes_exactly(&p, Scene::Quad);
+}
+
+/// Runs `p` whole, then from each of its checkpoints, and asserts the resumed runs went on
+/// exactly as the whole one did.
+fn resumes_exactly(p: &Params, scene: Scene) {
+    let p = p.clone();
     let mut whole = Tape::default();
-    let r = single::run_observed(&p, Scene::Single, Protocol::Drying, 1, &mut whole).unwrap();
+    let r = single::run_observed(&p, scene, Protocol::Drying, 1, &mut whole).unwrap();
     assert_eq!(r.status().name(), "done", "{:?}", r.reason());
-    assert_eq!(r.states.len(), 4);
+    let n = p.dryness_states.len();
+    assert_eq!(r.states.len(), n + 1);
     // a checkpoint after the fresh state and after each dryness state but the last
-    assert_eq!(whole.payloads.len(), 3);
+    assert_eq!(whole.payloads.len(), n);
     let end = bits(&r.system);
     for (k, (at_sample, payload)) in whole.payloads.iter().enumerate() {
         let c = checkpoint::decode(payload, Table::new(SERIES), Table::new(FRAMES)).unwrap();
@@ -97,8 +117,7 @@ fn a_run_resumed_from_each_boundarys_checkpoint_goes_on_exactly_as_the_run_that_
         assert_eq!(c.resume.out.states.len(), k + 1);
         let mut rest = Tape::default();
         let from = Some((c.system, c.resume));
-        let again =
-            single::run_from(&p, Scene::Single, Protocol::Drying, 1, &mut rest, from).unwrap();
+        let again = single::run_from(&p, scene, Protocol::Drying, 1, &mut rest, from).unwrap();
         assert_eq!(again.status().name(), "done");
         assert_eq!(
             rest.samples,
@@ -131,8 +150,20 @@ fn a_run_resumed_from_each_boundarys_checkpoint_goes_on_exactly_as_the_run_that_
         let mine: Vec<&Vec<u8>> = rest.payloads.iter().map(|(_, b)| b).collect();
         assert_eq!(mine.len(), later.len());
         for (a, b) in mine.iter().zip(&later) {
-            // the same bytes but the run's wall-clock time (the f64 after the fresh masses)
+            // the same contents but the run's wall-clock times
+            let read = |b: &[u8]| {
+                let c = checkpoint::decode(b, Table::new(SERIES), Table::new(FRAMES)).unwrap();
+                (
+                    format!("{:?}", c.system),
+                    text(&c.resume.out.states),
+                    c.resume.fresh,
+                )
+            };
             assert_eq!(a.len(), b.len(), "boundary {k}");
+            assert!(
+                read(a) == read(b),
+                "boundary {k}: a later checkpoint differs"
+            );
         }
     }
 }
