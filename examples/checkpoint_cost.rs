@@ -72,6 +72,7 @@ fn main() {
         out: &out,
         fresh: &fresh,
         wall_seconds: 0.0,
+        inside: None,
     };
     let (series, frames) = (Table::new(SERIES), Table::new(FRAMES));
     let rec = Recorded {
@@ -87,6 +88,7 @@ fn main() {
     let progress = Progress {
         measured: 1,
         states: 9,
+        nth: 0,
         t_s: sys.state.t,
         step: sys.state.step,
     };

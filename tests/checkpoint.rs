@@ -33,16 +33,19 @@ fn params() -> Params {
     p.state_min_time_s = 1e-6;
     p.state_max_time_s = 2e-6;
     p.h_update = HUpdate::PerParticle;
+    // checkpoints inside the states too, every 100 steps (a drain here lasts 125-175)
+    p.checkpoint_every_s = 0.4e-6;
     p
 }
 
 /// Every sample and state as text (Debug prints each f64 so that it reads back to its bits),
-/// and the checkpoint payload of every boundary.
+/// and the checkpoint payload of every boundary (how many samples came before it, whether it is
+/// inside a state).
 #[derive(Default)]
 struct Tape {
     samples: Vec<String>,
     states: Vec<String>,
-    payloads: Vec<(usize, Vec<u8>)>,
+    payloads: Vec<(usize, bool, Vec<u8>)>,
 }
 
 impl Observer for Tape {
@@ -66,7 +69,8 @@ impl Observer for Tape {
             frame_no: 3,
         };
         let bytes = checkpoint::encode(sys, at, &rec);
-        self.payloads.push((self.samples.len(), bytes));
+        let inside = at.inside.is_some();
+        self.payloads.push((self.samples.len(), inside, bytes));
     }
 }
 
@@ -96,6 +100,7 @@ fn an_aggregate_resumed_from_its_checkpoint_goes_on_exactly_as_the_run_that_wrot
     p.dryness_states = vec![0.9, 0.8];
     p.state_min_time_s = 1e-6;
     p.state_max_time_s = 2e-6;
+    p.checkpoint_every_s = 1e-6;
     resumes_exactly(&p, Scene::Quad);
 }
 
@@ -108,13 +113,35 @@ fn resumes_exactly(p: &Params, scene: Scene) {
     assert_eq!(r.status().name(), "done", "{:?}", r.reason());
     let n = p.dryness_states.len();
     assert_eq!(r.states.len(), n + 1);
-    // a checkpoint after the fresh state and after each dryness state but the last
-    assert_eq!(whole.payloads.len(), n);
+    // a checkpoint after the fresh state and after each dryness state but the last, and some
+    // inside the states
+    let boundaries = whole
+        .payloads
+        .iter()
+        .filter(|(_, inside, _)| !inside)
+        .count();
+    assert_eq!(boundaries, n);
+    assert!(
+        whole.payloads.len() > 2 * n,
+        "{} checkpoints",
+        whole.payloads.len()
+    );
+    // some of them in a drain, some in the relaxation after it
+    for phase in ["Drain", "Dry"] {
+        let next = |at: usize| whole.samples.get(at).is_some_and(|s| s.contains(phase));
+        assert!(
+            whole
+                .payloads
+                .iter()
+                .any(|(at, inside, _)| *inside && next(*at)),
+            "no checkpoint in a {phase} phase"
+        );
+    }
     let end = bits(&r.system);
-    for (k, (at_sample, payload)) in whole.payloads.iter().enumerate() {
+    for (k, (at_sample, _, payload)) in whole.payloads.iter().enumerate() {
         let c = checkpoint::decode(payload, Table::new(SERIES), Table::new(FRAMES)).unwrap();
         assert_eq!((c.pending.as_slice(), c.frame_no), ([1.5e-6].as_slice(), 3));
-        assert_eq!(c.resume.out.states.len(), k + 1);
+        let measured = c.resume.out.states.len();
         let mut rest = Tape::default();
         let from = Some((c.system, c.resume));
         let again = single::run_from(&p, scene, Protocol::Drying, 1, &mut rest, from).unwrap();
@@ -124,7 +151,11 @@ fn resumes_exactly(p: &Params, scene: Scene) {
             whole.samples[*at_sample..],
             "boundary {k}: samples"
         );
-        assert_eq!(rest.states, whole.states[k + 1..], "boundary {k}: states");
+        assert_eq!(
+            rest.states,
+            whole.states[measured..],
+            "boundary {k}: states"
+        );
         assert!(bits(&again.system) == end, "boundary {k}: the final state");
         // the outcome the records are made of: every state, the fresh one from the checkpoint
         let text = |s: &[StateOutcome]| -> Vec<String> {
@@ -146,8 +177,8 @@ fn resumes_exactly(p: &Params, scene: Scene) {
             format!("{:?}", r.outcome.summary)
         );
         // resumed runs write the same checkpoints at the boundaries after theirs
-        let later: Vec<&Vec<u8>> = whole.payloads[k + 1..].iter().map(|(_, b)| b).collect();
-        let mine: Vec<&Vec<u8>> = rest.payloads.iter().map(|(_, b)| b).collect();
+        let later: Vec<&Vec<u8>> = whole.payloads[k + 1..].iter().map(|(.., b)| b).collect();
+        let mine: Vec<&Vec<u8>> = rest.payloads.iter().map(|(.., b)| b).collect();
         assert_eq!(mine.len(), later.len());
         for (a, b) in mine.iter().zip(&later) {
             // the same contents but the run's wall-clock times
@@ -174,7 +205,7 @@ fn a_payload_that_is_cut_or_does_not_fit_the_scene_is_refused() {
     p.dryness_states = vec![0.9];
     let mut tape = Tape::default();
     single::run_observed(&p, Scene::Single, Protocol::Drying, 1, &mut tape).unwrap();
-    let (_, payload) = &tape.payloads[0];
+    let (_, _, payload) = &tape.payloads[0];
     for cut in [0, 1, payload.len() / 3, payload.len() - 1] {
         let c = checkpoint::decode(&payload[..cut], Table::new(SERIES), Table::new(FRAMES));
         assert!(c.is_err(), "a payload cut at {cut} read");
@@ -217,6 +248,7 @@ dryness-states = "0.9, 0.8, 0.7"
 state-min-time = "2 us"
 state-max-time = "3 us"
 h-update = "per_particle"
+checkpoint-every = "0.5 us"
 [recording]
 every = 25
 frames = ["start", 6e-6, "states", "end"]
@@ -307,13 +339,20 @@ fn a_killed_drying_run_resumes_from_its_last_checkpoint_to_the_same_bits() {
     let rec =
         std::fs::read_to_string(run_dirs(&reference().join("runs"), "ck")[0].join("run.json"));
     assert!(
-        !rec.unwrap().contains("checkpoint"),
+        !rec.unwrap().contains("its checkpoint"),
         "an uninterrupted run resumed nothing"
     );
-    // killed (SIGKILL) just after the checkpoint after state 1 was renamed into place; in the
-    // middle of writing the one after state 2 (the one after state 1 then is the last whole
-    // one); and from outside, as soon as the first checkpoint appeared
-    for case in ["checkpoint:2", "checkpoint-torn:3", "outside"] {
+    // killed (SIGKILL) just after the checkpoint after state 1 was renamed into place, and the
+    // second inside state 2; in the middle of writing the one after state 2 (the last one
+    // inside state 2 then is the last whole one) and the first inside state 3; and from
+    // outside, as soon as the first checkpoint appeared. With what harness status says then.
+    for (case, shows) in [
+        ("checkpoint:2", "checkpoint after state 1 of 3"),
+        ("checkpoint:2.2", "checkpoint in state 2 of 3"),
+        ("checkpoint-torn:3", "checkpoint in state 2 of 3"),
+        ("checkpoint-torn:3.1", "checkpoint after state 2 of 3"),
+        ("outside", "checkpoint"),
+    ] {
         let dir = tempfile::tempdir().unwrap();
         let m = dir.path().join("m.toml");
         std::fs::write(&m, DRYING).unwrap();
@@ -342,7 +381,7 @@ fn a_killed_drying_run_resumes_from_its_last_checkpoint_to_the_same_bits() {
             1,
             "{case}"
         );
-        if case == "checkpoint-torn:3" {
+        if case.starts_with("checkpoint-torn") {
             assert!(names.iter().any(|n| n.ends_with(".partial")), "{names:?}");
         }
         let text = String::from_utf8_lossy(
@@ -357,12 +396,7 @@ fn a_killed_drying_run_resumes_from_its_last_checkpoint_to_the_same_bits() {
         )
         .to_string();
         assert!(text.contains("interrupted  1"), "{case}: {text}");
-        if case != "outside" {
-            assert!(
-                text.contains("checkpoint after state 1 of 3"),
-                "{case}: {text}"
-            );
-        }
+        assert!(text.contains(shows), "{case}: {text}");
         let again = run_cmd(&m, &out, &[]).output().unwrap();
         let err = String::from_utf8_lossy(&again.stderr);
         assert!(

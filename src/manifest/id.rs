@@ -10,6 +10,11 @@ use crate::scene::Scene;
 /// Bumped whenever the meaning of a record or of a parameter changes.
 pub const SCHEMA_VERSION: u32 = 1;
 
+/// Parameters that change how a run is carried out but not a bit of its results, so not which
+/// run it is: a run resumed from a checkpoint equals one never interrupted, whatever the
+/// checkpoints' spacing (and ids recorded before the parameter existed stay valid).
+pub const NOT_IN_ID: &[&str] = &["checkpoint-every"];
+
 /// The canonical text the id hashes (kept for provenance and debugging).
 pub fn canonical(
     scene: Scene,
@@ -24,7 +29,9 @@ pub fn canonical(
         protocol.name()
     );
     for (k, v) in p.entries() {
-        s.push_str(&format!("{k}={v}\n"));
+        if !NOT_IN_ID.contains(&k) {
+            s.push_str(&format!("{k}={v}\n"));
+        }
     }
     s.push_str(&format!(
         "recording={}\n",
@@ -43,4 +50,43 @@ pub fn run_id(
 ) -> String {
     let h = blake3::hash(canonical(scene, protocol, material, p, rec).as_bytes());
     h.to_hex()[..16].to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_checkpoint_spacing_is_not_part_of_the_id_and_a_result_changing_parameter_is() {
+        let id = |p: &Params| {
+            run_id(
+                Scene::Single,
+                Protocol::Drying,
+                Material::apple(),
+                p,
+                &Recording::none(),
+            )
+        };
+        let p = Params::default();
+        let spaced = Params {
+            checkpoint_every_s: 1e-6,
+            ..p.clone()
+        };
+        let other = Params {
+            dt_s: 3e-9,
+            ..p.clone()
+        };
+        assert_eq!(id(&p), id(&spaced));
+        assert_ne!(id(&p), id(&other));
+        assert!(
+            !canonical(
+                Scene::Single,
+                Protocol::Drying,
+                Material::apple(),
+                &p,
+                &Recording::none()
+            )
+            .contains("checkpoint")
+        );
+    }
 }

@@ -46,6 +46,9 @@ pub struct DryingConfig {
     /// volumes the fresh ones (`h-update-start = fresh`, docs/model.md 2.13); None when it runs
     /// from the relaxation on, or not at all.
     pub h_update_at_fresh: Option<HUpdate>,
+    /// Steps between checkpoints inside a dryness state (`checkpoint-every`; 0: only at the
+    /// boundaries between states).
+    pub checkpoint_every: u64,
 }
 
 /// One cell at one dryness state.
@@ -157,6 +160,7 @@ fn measure_state(
 
 /// The samples of the last `window` seconds, kept as they arrive: what a state is measured over.
 /// Older samples are dropped on the way, so a long state holds one window, not its whole history.
+#[derive(Clone)]
 struct RecentSamples {
     window: f64,
     samples: std::collections::VecDeque<Sample>,
@@ -195,29 +199,50 @@ pub trait Observer {
     fn sample(&mut self, s: &Sample, sys: &System) -> bool;
     /// A state measured (the fresh state, then each dryness state), the system as it was.
     fn state(&mut self, _state: &StateOutcome, _sys: &System) {}
-    /// A boundary between two states, after [`Self::state`]: what [`Boundary`] holds and the
-    /// System are all the rest of the run reads, so a checkpoint of them resumes it ([`Resume`]).
-    /// Not called after the last state.
+    /// A point the run can be resumed from: a boundary between two states, after
+    /// [`Self::state`] (not after the last state), or every `checkpoint_every` steps inside a
+    /// dryness state. What [`Boundary`] holds and the System are all the rest of the run
+    /// reads, so a checkpoint of them resumes it ([`Resume`]).
     fn boundary(&mut self, _at: &Boundary, _sys: &System) {}
 }
 
-/// The protocol's position at a boundary between states: the outcome so far (its states are
-/// the ones measured, so the next is `dry.states[out.states.len() - 1]`) and the fresh masses.
-/// At a boundary the state loop's locals (steady tests, sample history, drain end, watch) are
-/// not yet made, so nothing else of `run` is needed to go on.
+/// The protocol's position at a point it can be resumed from: the outcome so far (its states
+/// are the ones measured, so the next is `dry.states[out.states.len() - 1]`), the fresh masses,
+/// and inside a state that state loop's own variables. At a boundary between states the loop's
+/// variables are not yet made, so nothing else of `run` is needed to go on.
 pub struct Boundary<'a> {
     pub out: &'a DryingOutcome,
     pub fresh: &'a [f64],
     /// Wall-clock time of the run so far [s] (a resumed run's states count on from it).
     pub wall_seconds: f64,
+    pub inside: Option<InState>,
 }
 
-/// A run taken up at a [`Boundary`]: its System restored as it was there, by the caller.
+/// A dryness state's loop variables at the top of one of its steps: with the System, what the
+/// rest of the state reads.
+#[derive(Clone, Debug)]
+pub struct InState {
+    /// The state's index (1: the first dryness state).
+    pub index: usize,
+    /// Which checkpoint inside the state this is (1: the first).
+    pub nth: u64,
+    pub tests: Vec<SteadyTest>,
+    /// The samples of the last window (what the state is measured over).
+    pub history: Vec<Sample>,
+    pub start_t: f64,
+    pub start_step: u64,
+    pub drain_end: Option<f64>,
+    /// Wall-clock time the state has run [s] (its `state-wall-budget` counts on from it).
+    pub state_wall_seconds: f64,
+}
+
+/// A run taken up where it was checkpointed: its System restored as it was there, by the caller.
 #[derive(Clone, Debug)]
 pub struct Resume {
     pub out: DryingOutcome,
     pub fresh: Vec<f64>,
     pub wall_seconds: f64,
+    pub inside: Option<InState>,
 }
 
 impl<F: FnMut(&Sample, &System) -> bool> Observer for F {
@@ -314,10 +339,10 @@ pub fn run(
 ) -> DryingOutcome {
     let clock = Instant::now();
     let resumed = resume.is_some();
-    let (mut out, fresh, wall_before) = match resume {
-        Some(r) => (r.out, r.fresh, r.wall_seconds),
+    let (mut out, fresh, wall_before, mut inside) = match resume {
+        Some(r) => (r.out, r.fresh, r.wall_seconds, r.inside),
         None => match to_fresh(sys, cfg, dry, observe, &clock) {
-            (out, Some(fresh)) => (out, fresh, 0.0),
+            (out, Some(fresh)) => (out, fresh, 0.0, None),
             (out, None) => return out,
         },
     };
@@ -329,6 +354,7 @@ pub fn run(
             out: &out,
             fresh: &fresh,
             wall_seconds: wall(),
+            inside: None,
         };
         observe.boundary(&at, sys);
     }
@@ -336,18 +362,69 @@ pub fn run(
     for (k, &x_target) in dry.states.iter().enumerate().skip(measured) {
         let index = k + 1;
         let turgor = dry.turgor0 * x_target;
-        set_state_flux(sys, dry.protocol, &fresh, x_target, turgor);
         let osmotic = dry.protocol == DryingProtocol::Osmotic;
-        let mut tests: Vec<SteadyTest> = (0..n_cells)
-            .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
-            .collect();
-        let mut history = RecentSamples::new(cfg.window);
-        let start_t = sys.state.t;
-        let start_step = sys.state.step;
-        let watch = Watch::start(&cfg.thresholds, index, Some(x_target));
-        let mut drain_end: Option<f64> = None;
+        // a run resumed inside this state takes up its loop variables (and its flux, in the
+        // System) where they were; else the state starts here
+        let within = inside.take().filter(|s| s.index == index);
+        let mut resumed_here = within.is_some();
+        let (mut tests, mut history, start_t, start_step, mut drain_end, watch, mut nth) =
+            match within {
+                Some(s) => (
+                    s.tests,
+                    RecentSamples {
+                        window: cfg.window,
+                        samples: s.history.into(),
+                    },
+                    s.start_t,
+                    s.start_step,
+                    s.drain_end,
+                    Watch::resume(&cfg.thresholds, index, Some(x_target), s.state_wall_seconds),
+                    s.nth,
+                ),
+                None => {
+                    set_state_flux(sys, dry.protocol, &fresh, x_target, turgor);
+                    let tests: Vec<SteadyTest> = (0..n_cells)
+                        .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
+                        .collect();
+                    let watch = Watch::start(&cfg.thresholds, index, Some(x_target));
+                    let (t, step) = (sys.state.t, sys.state.step);
+                    (
+                        tests,
+                        RecentSamples::new(cfg.window),
+                        t,
+                        step,
+                        None,
+                        watch,
+                        0,
+                    )
+                }
+            };
         let (mut steady, mut time_to_steady) = (false, None);
         loop {
+            // a checkpoint every `checkpoint_every` steps of the state, at the top of a step (not
+            // again at the step a resumed run starts from: that is the checkpoint it read)
+            let every = dry.checkpoint_every;
+            let at_step = sys.state.step - start_step;
+            if every > 0 && at_step > 0 && at_step.is_multiple_of(every) && !resumed_here {
+                nth += 1;
+                let at = Boundary {
+                    out: &out,
+                    fresh: &fresh,
+                    wall_seconds: wall(),
+                    inside: Some(InState {
+                        index,
+                        nth,
+                        tests: tests.clone(),
+                        history: history.to_vec(),
+                        start_t,
+                        start_step,
+                        drain_end,
+                        state_wall_seconds: watch.elapsed(),
+                    }),
+                };
+                observe.boundary(&at, sys);
+            }
+            resumed_here = false;
             let draining = sys.flux.iter().any(|f| f.drain_to.is_some());
             if !draining && drain_end.is_none() {
                 drain_end = Some(sys.state.t);
@@ -424,6 +501,7 @@ pub fn run(
                 out: &out,
                 fresh: &fresh,
                 wall_seconds: wall(),
+                inside: None,
             };
             observe.boundary(&at, sys);
         }

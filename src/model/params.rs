@@ -569,6 +569,10 @@ params! {
     state_step_budget: u64 = 0, "state-step-budget", "steps";
     /// Budget of wall-clock time per state; the run ends `budget_exceeded` past it. 0: none.
     state_wall_budget_s: f64 = 0.0, "state-wall-budget", "s";
+
+    // ---- checkpoints (docs/outputs.md) ---------------------------------------------------
+    /// Simulated time between checkpoints inside a dryness state (a drying run also writes one at every boundary between states), from which a killed run resumes to the same bits. 0: only at the boundaries. Not part of the run id: it does not change a result. 20 us is about 5000 steps, a minute or two of a cell at the paper's resolution, against a few ms for the checkpoint.
+    checkpoint_every_s: f64 = 20e-6, "checkpoint-every", "s";
 }
 
 impl Params {
@@ -628,6 +632,7 @@ impl Params {
         nonneg("lj-repulsion", self.lj_repulsion_n_m);
         nonneg("bending-stiffness", self.bending_n_m_per_rad);
         nonneg("relax-time", self.relax_time_s);
+        nonneg("checkpoint-every", self.checkpoint_every_s);
         nonneg("min-time", self.min_time_s);
         if self.n_wall < 12 {
             errs.push(format!(

@@ -33,6 +33,24 @@ impl SteadyTest {
         }
     }
 
+    /// A test whose window holds `samples` (a checkpoint's: the samples it held then).
+    pub fn with_samples(
+        window: f64,
+        drift_per_us: f64,
+        pressure_tol: f64,
+        samples: Vec<WindowSample>,
+    ) -> SteadyTest {
+        SteadyTest {
+            samples: samples.into(),
+            ..SteadyTest::new(window, drift_per_us, pressure_tol)
+        }
+    }
+
+    /// The samples of the window, oldest first.
+    pub fn samples(&self) -> &VecDeque<WindowSample> {
+        &self.samples
+    }
+
     pub fn clear(&mut self) {
         self.samples.clear();
     }

@@ -28,6 +28,25 @@ impl<'a> Watch<'a> {
         }
     }
 
+    /// Watches a state that has already run `elapsed` seconds of wall-clock time (a run resumed
+    /// inside it: its budget counts on from there).
+    pub fn resume(
+        th: &'a Thresholds,
+        state: usize,
+        x_target: Option<f64>,
+        elapsed: f64,
+    ) -> Watch<'a> {
+        let mut w = Watch::start(th, state, x_target);
+        let back = std::time::Duration::try_from_secs_f64(elapsed).unwrap_or_default();
+        w.clock = w.clock.checked_sub(back).unwrap_or(w.clock);
+        w
+    }
+
+    /// Wall-clock time since the state started [s].
+    pub fn elapsed(&self) -> f64 {
+        self.clock.elapsed().as_secs_f64()
+    }
+
     fn where_(&self) -> String {
         match self.x_target {
             Some(x) => format!("dryness state {}, X/X0 {x}", self.state),

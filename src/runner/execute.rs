@@ -495,14 +495,15 @@ impl Observer for Recorder<'_> {
         let progress = checkpoint::Progress {
             measured: at.out.states.len() as u32,
             states: self.spec.params.dryness_states.len() as u32,
+            nth: at.inside.as_ref().map_or(0, |s| s.nth as u32),
             t_s: sys.state.t,
             step: sys.state.step,
         };
         let written = checkpoint::write(self.checkpoint, &self.spec.id, &progress, &payload);
         if let Err(e) = written {
             self.checkpoint_error = Some(format!(
-                "the checkpoint after state {} was not written: {e}",
-                progress.measured - 1
+                "a checkpoint at step {} was not written: {e}",
+                progress.step
             ));
         }
     }

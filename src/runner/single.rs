@@ -57,6 +57,11 @@ pub fn drying_config(p: &Params, protocol: Protocol, sys: &System) -> DryingConf
         max_time: p.state_max_time_s,
         cavitation_volume_ratio: p.cavitation_volume_ratio,
         cavitation_min_neighbours: p.cavitation_min_neighbours,
+        checkpoint_every: if p.checkpoint_every_s > 0.0 {
+            ((p.checkpoint_every_s / p.dt_s).round() as u64).max(1)
+        } else {
+            0
+        },
         h_update_at_fresh: match p.h_update_start {
             HUpdateStart::Fresh if p.h_update != HUpdate::Off => Some(p.h_update),
             _ => None,

@@ -16,9 +16,12 @@ pub fn status(args: ExpandArgs) -> Result<(), Error> {
         // how far an unfinished run got, by its checkpoint's header
         let got = || {
             let p = checkpoint::peek(&checkpoint::path(out, &exp.name, &r.id))?;
+            let at = match p.nth {
+                0 => format!("after state {}", p.measured.saturating_sub(1)),
+                _ => format!("in state {}", p.measured),
+            };
             Some(format!(
-                "checkpoint after state {} of {} (t = {:.3} us, step {})",
-                p.measured.saturating_sub(1),
+                "checkpoint {at} of {} (t = {:.3} us, step {})",
                 p.states,
                 p.t_s * 1e6,
                 p.step

@@ -46,6 +46,8 @@ pub struct Progress {
     pub measured: u32,
     /// The run's dryness states after the fresh one.
     pub states: u32,
+    /// 0 at a boundary between states; n for the n-th checkpoint inside state `measured`.
+    pub nth: u32,
     pub t_s: f64,
     pub step: u64,
 }
@@ -77,6 +79,7 @@ pub fn encode(sys: &System, at: &Boundary, rec: &Recorded) -> Vec<u8> {
     outcome::drying(&mut e, at.out);
     e.f64s(at.fresh);
     e.f64(at.wall_seconds);
+    e.opt(at.inside.as_ref(), outcome::in_state);
     outcome::table(&mut e, rec.series);
     outcome::table(&mut e, rec.frames);
     e.f64s(rec.pending);
@@ -93,6 +96,7 @@ pub fn decode(bytes: &[u8], mut series: Table, mut frames: Table) -> Res<Content
         out: outcome::read_drying(&mut d)?,
         fresh: d.f64s()?,
         wall_seconds: d.f64()?,
+        inside: d.opt(outcome::read_in_state)?,
     };
     outcome::read_table(&mut d, &mut series)?;
     outcome::read_table(&mut d, &mut frames)?;
@@ -123,6 +127,7 @@ fn header(e: &mut Enc, run_id: &str, p: &Progress, payload: usize) {
     e.str(provenance::GIT_DIRTY);
     e.u32(p.measured);
     e.u32(p.states);
+    e.u32(p.nth);
     e.f64(p.t_s);
     e.u64(p.step);
     e.usize(payload);
@@ -156,6 +161,7 @@ fn read_header(d: &mut Dec) -> Res<Header> {
         progress: Progress {
             measured: d.u32()?,
             states: d.u32()?,
+            nth: d.u32()?,
             t_s: d.f64()?,
             step: d.u64()?,
         },
@@ -165,9 +171,13 @@ fn read_header(d: &mut Dec) -> Res<Header> {
 
 /// Writes the checkpoint of run `run_id` at `path`, replacing the last one only once it is
 /// whole on disk. Test hooks (`record::KILL_AT`): `checkpoint-torn:<k>` kills the process with
-/// half of the k-th checkpoint (k = states measured) in its temporary file, `checkpoint:<k>`
-/// just after it is renamed into place.
+/// half of the checkpoint after k states were measured in its temporary file, `checkpoint:<k>`
+/// just after it is renamed into place; `<k>.<n>` for the n-th inside state k.
 pub fn write(path: &Path, run_id: &str, p: &Progress, payload: &[u8]) -> std::io::Result<()> {
+    let label = match p.nth {
+        0 => p.measured.to_string(),
+        n => format!("{}.{n}", p.measured),
+    };
     let mut e = Enc::default();
     header(&mut e, run_id, p, payload.len());
     let mut h = blake3::Hasher::new();
@@ -179,11 +189,11 @@ pub fn write(path: &Path, run_id: &str, p: &Progress, payload: &[u8]) -> std::io
         f.write_all(&e.buf)?;
         f.write_all(&payload[..half])?;
         f.flush()?;
-        record::kill_point(&format!("checkpoint-torn:{}", p.measured));
+        record::kill_point(&format!("checkpoint-torn:{label}"));
         f.write_all(&payload[half..])?;
         f.write_all(hash.as_bytes())
     })?;
-    record::kill_point(&format!("checkpoint:{}", p.measured));
+    record::kill_point(&format!("checkpoint:{label}"));
     Ok(())
 }
 

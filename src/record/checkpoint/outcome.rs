@@ -3,11 +3,12 @@
 //! field by field by name, so a field added to one does not compile until it is saved here too.
 
 use super::codec::{Dec, Enc, Res};
-use crate::model::drying::{CellState, DryingOutcome, StateOutcome};
-use crate::model::inflation::{Outcome, Status, Summary};
+use crate::model::drying::{CellState, DryingOutcome, InState, StateOutcome};
+use crate::model::inflation::{Outcome, Phase, Sample, Status, Summary};
 use crate::model::measure::Shape;
 use crate::model::measure::morphometry::Descriptors;
 use crate::model::measure::wrinkling::Wrinkling;
+use crate::model::steady::{SteadyTest, WindowSample};
 use crate::record::table::{Table, Values};
 
 pub fn drying(e: &mut Enc, o: &DryingOutcome) {
@@ -443,4 +444,165 @@ pub fn read_table(d: &mut Dec, t: &mut Table) -> Res<()> {
         }
     }
     Ok(())
+}
+
+/// A dryness state's loop variables mid-state.
+pub fn in_state(e: &mut Enc, s: &InState) {
+    let InState {
+        index,
+        nth,
+        tests,
+        history,
+        start_t,
+        start_step,
+        drain_end,
+        state_wall_seconds,
+    } = s;
+    e.usize(*index);
+    e.u64(*nth);
+    e.seq(tests, |e, t| {
+        e.f64(t.window);
+        e.f64(t.drift_per_us);
+        e.f64(t.pressure_tol);
+        let w: Vec<&WindowSample> = t.samples().iter().collect();
+        e.seq(&w, |e, w| {
+            let WindowSample {
+                t,
+                volume,
+                rg,
+                pressure,
+            } = **w;
+            [t, volume, rg, pressure].into_iter().for_each(|x| e.f64(x));
+        });
+    });
+    e.seq(history, sample);
+    e.f64(*start_t);
+    e.u64(*start_step);
+    e.opt(*drain_end, Enc::f64);
+    e.f64(*state_wall_seconds);
+}
+
+pub fn read_in_state(d: &mut Dec) -> Res<InState> {
+    Ok(InState {
+        index: d.usize()?,
+        nth: d.u64()?,
+        tests: d.seq(|d| {
+            let (window, drift, tol) = (d.f64()?, d.f64()?, d.f64()?);
+            let samples = d.seq(|d| {
+                Ok(WindowSample {
+                    t: d.f64()?,
+                    volume: d.f64()?,
+                    rg: d.f64()?,
+                    pressure: d.f64()?,
+                })
+            })?;
+            Ok(SteadyTest::with_samples(window, drift, tol, samples))
+        })?,
+        history: d.seq(read_sample)?,
+        start_t: d.f64()?,
+        start_step: d.u64()?,
+        drain_end: d.opt(Dec::f64)?,
+        state_wall_seconds: d.f64()?,
+    })
+}
+
+const PHASES: [Phase; 4] = [Phase::Relax, Phase::Inflate, Phase::Drain, Phase::Dry];
+
+fn sample(e: &mut Enc, s: &Sample) {
+    let Sample {
+        t_s,
+        step,
+        phase,
+        state,
+        x_over_x0,
+        cell,
+        fluid_mass_kg,
+        transferred_mass_kg,
+        mean_pressure_pa,
+        volume_m3,
+        wall_area_m2,
+        kinetic_energy_j,
+        wall_rg_m,
+        wall_radius_m,
+        fluid_radius_m,
+        hoop_model_n,
+        hoop_theory_n,
+        mce_percent,
+        mce_wall_radius_percent,
+        mce_prescribed_percent,
+        mean_neighbours,
+        min_neighbours,
+        min_wall_fluid_over_r0,
+        mean_h_m,
+        fluid_volume_ratio,
+        min_fluid_distance_m,
+    } = s;
+    e.f64(*t_s);
+    e.u64(*step);
+    e.u8(PHASES.iter().position(|p| p == phase).expect("a phase") as u8);
+    e.usize(*state);
+    e.f64(*x_over_x0);
+    e.usize(*cell);
+    for x in [
+        fluid_mass_kg,
+        transferred_mass_kg,
+        mean_pressure_pa,
+        volume_m3,
+        wall_area_m2,
+        kinetic_energy_j,
+        wall_rg_m,
+        wall_radius_m,
+        fluid_radius_m,
+        hoop_model_n,
+        hoop_theory_n,
+        mce_percent,
+        mce_wall_radius_percent,
+        mce_prescribed_percent,
+        mean_neighbours,
+    ] {
+        e.f64(*x);
+    }
+    e.usize(*min_neighbours);
+    for x in [
+        min_wall_fluid_over_r0,
+        mean_h_m,
+        fluid_volume_ratio,
+        min_fluid_distance_m,
+    ] {
+        e.f64(*x);
+    }
+}
+
+fn read_sample(d: &mut Dec) -> Res<Sample> {
+    Ok(Sample {
+        t_s: d.f64()?,
+        step: d.u64()?,
+        phase: {
+            let k = d.u8()? as usize;
+            *PHASES.get(k).ok_or_else(|| format!("no phase {k}"))?
+        },
+        state: d.usize()?,
+        x_over_x0: d.f64()?,
+        cell: d.usize()?,
+        fluid_mass_kg: d.f64()?,
+        transferred_mass_kg: d.f64()?,
+        mean_pressure_pa: d.f64()?,
+        volume_m3: d.f64()?,
+        wall_area_m2: d.f64()?,
+        kinetic_energy_j: d.f64()?,
+        wall_rg_m: d.f64()?,
+        wall_radius_m: d.f64()?,
+        fluid_radius_m: d.f64()?,
+        hoop_model_n: d.f64()?,
+        hoop_theory_n: d.f64()?,
+        mce_percent: d.f64()?,
+        mce_wall_radius_percent: d.f64()?,
+        mce_prescribed_percent: d.f64()?,
+        mean_neighbours: d.f64()?,
+        min_neighbours: d.usize()?,
+        min_wall_fluid_over_r0: d.f64()?,
+        mean_h_m: d.f64()?,
+        fluid_volume_ratio: d.f64()?,
+        min_fluid_distance_m: d.f64()?,
+    })
 }
