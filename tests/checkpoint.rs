@@ -397,7 +397,15 @@ fn a_killed_drying_run_resumes_from_its_last_checkpoint_to_the_same_bits() {
         .to_string();
         assert!(text.contains("interrupted  1"), "{case}: {text}");
         assert!(text.contains(shows), "{case}: {text}");
-        let again = run_cmd(&m, &out, &[]).output().unwrap();
+        // resumed on one thread, or on two (the bits do not depend on the thread count)
+        let again = if case == "checkpoint:2.2" {
+            let mut c = harness();
+            c.arg("run").arg(&m).arg("--out").arg(&out);
+            c.args(["--quiet", "--threads", "2", "--oversubscribe"]);
+            c.output().unwrap()
+        } else {
+            run_cmd(&m, &out, &[]).output().unwrap()
+        };
         let err = String::from_utf8_lossy(&again.stderr);
         assert!(
             again.status.success() && err.contains("1 done"),
