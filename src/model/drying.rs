@@ -46,6 +46,9 @@ pub struct DryingConfig {
     /// volumes the fresh ones (`h-update-start = fresh`, docs/model.md 2.13); None when it runs
     /// from the relaxation on, or not at all.
     pub h_update_at_fresh: Option<HUpdate>,
+    /// Steps between checkpoints inside a dryness state (`checkpoint-every`; 0: only at the
+    /// boundaries between states).
+    pub checkpoint_every: u64,
 }
 
 /// One cell at one dryness state.
@@ -157,6 +160,7 @@ fn measure_state(
 
 /// The samples of the last `window` seconds, kept as they arrive: what a state is measured over.
 /// Older samples are dropped on the way, so a long state holds one window, not its whole history.
+#[derive(Clone)]
 struct RecentSamples {
     window: f64,
     samples: std::collections::VecDeque<Sample>,
@@ -195,6 +199,50 @@ pub trait Observer {
     fn sample(&mut self, s: &Sample, sys: &System) -> bool;
     /// A state measured (the fresh state, then each dryness state), the system as it was.
     fn state(&mut self, _state: &StateOutcome, _sys: &System) {}
+    /// A point the run can be resumed from: a boundary between two states, after
+    /// [`Self::state`] (not after the last state), or every `checkpoint_every` steps inside a
+    /// dryness state. What [`Boundary`] holds and the System are all the rest of the run
+    /// reads, so a checkpoint of them resumes it ([`Resume`]).
+    fn boundary(&mut self, _at: &Boundary, _sys: &System) {}
+}
+
+/// The protocol's position at a point it can be resumed from: the outcome so far (its states
+/// are the ones measured, so the next is `dry.states[out.states.len() - 1]`), the fresh masses,
+/// and inside a state that state loop's own variables. At a boundary between states the loop's
+/// variables are not yet made, so nothing else of `run` is needed to go on.
+pub struct Boundary<'a> {
+    pub out: &'a DryingOutcome,
+    pub fresh: &'a [f64],
+    /// Wall-clock time of the run so far [s] (a resumed run's states count on from it).
+    pub wall_seconds: f64,
+    pub inside: Option<InState>,
+}
+
+/// A dryness state's loop variables at the top of one of its steps: with the System, what the
+/// rest of the state reads.
+#[derive(Clone, Debug)]
+pub struct InState {
+    /// The state's index (1: the first dryness state).
+    pub index: usize,
+    /// Which checkpoint inside the state this is (1: the first).
+    pub nth: u64,
+    pub tests: Vec<SteadyTest>,
+    /// The samples of the last window (what the state is measured over).
+    pub history: Vec<Sample>,
+    pub start_t: f64,
+    pub start_step: u64,
+    pub drain_end: Option<f64>,
+    /// Wall-clock time the state has run [s] (its `state-wall-budget` counts on from it).
+    pub state_wall_seconds: f64,
+}
+
+/// A run taken up where it was checkpointed: its System restored as it was there, by the caller.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    pub out: DryingOutcome,
+    pub fresh: Vec<f64>,
+    pub wall_seconds: f64,
+    pub inside: Option<InState>,
 }
 
 impl<F: FnMut(&Sample, &System) -> bool> Observer for F {
@@ -226,16 +274,15 @@ fn set_state_flux(
     }
 }
 
-/// Inflates, then dries through every state. `observe` sees every sample (with its state index)
-/// and may stop the run, and sees every state as it is measured.
-pub fn run(
+/// The inflation to the fresh state and its measurement: the outcome with the fresh state, and
+/// the fresh masses (none when the run ended before it).
+fn to_fresh(
     sys: &mut System,
     cfg: &InflationConfig,
     dry: &DryingConfig,
     observe: &mut dyn Observer,
-) -> DryingOutcome {
-    let clock = Instant::now();
-    let n_cells = sys.state.cells.len();
+    clock: &Instant,
+) -> (DryingOutcome, Option<Vec<f64>>) {
     let mut fresh_window = RecentSamples::new(cfg.window);
     let infl = inflation::run(sys, cfg, &mut |smp, sys| {
         fresh_window.push(smp.clone());
@@ -247,7 +294,7 @@ pub fn run(
         states: Vec::new(),
     };
     if !matches!(out.status, Status::Done) {
-        return out;
+        return (out, None);
     }
     let fresh: Vec<f64> = match dry.fresh_mass {
         FreshMass::Inflated => out
@@ -260,13 +307,7 @@ pub fn run(
     };
     let w0 = fresh_window.to_vec();
     drop(fresh_window);
-    let fresh_x = |sys: &System| -> f64 {
-        (0..n_cells)
-            .map(|c| sys.state.fluid_mass(c) / fresh[c])
-            .sum::<f64>()
-            / n_cells as f64
-    };
-    sys.x_over_x0 = fresh_x(sys).min(1.0);
+    sys.x_over_x0 = mean_x(sys, &fresh).min(1.0);
     out.states.push(StateOutcome {
         index: 0,
         x_target: 1.0,
@@ -283,21 +324,107 @@ pub fn run(
         smoothing::set_reference_volumes(&mut sys.state.fluid);
         sys.h_update = mode;
     }
-    for (k, &x_target) in dry.states.iter().enumerate() {
+    (out, Some(fresh))
+}
+
+/// Inflates, then dries through every state. `observe` sees every sample (with its state index)
+/// and may stop the run, and sees every state as it is measured and every boundary between two.
+/// With `resume`, the run goes on from that boundary (`sys` restored as it was there).
+pub fn run(
+    sys: &mut System,
+    cfg: &InflationConfig,
+    dry: &DryingConfig,
+    observe: &mut dyn Observer,
+    resume: Option<Resume>,
+) -> DryingOutcome {
+    let clock = Instant::now();
+    let resumed = resume.is_some();
+    let (mut out, fresh, wall_before, mut inside) = match resume {
+        Some(r) => (r.out, r.fresh, r.wall_seconds, r.inside),
+        None => match to_fresh(sys, cfg, dry, observe, &clock) {
+            (out, Some(fresh)) => (out, fresh, 0.0, None),
+            (out, None) => return out,
+        },
+    };
+    let wall = || wall_before + clock.elapsed().as_secs_f64();
+    let n_cells = sys.state.cells.len();
+    // a resumed run starts at the boundary its checkpoint was taken at
+    if !resumed && !dry.states.is_empty() {
+        let at = Boundary {
+            out: &out,
+            fresh: &fresh,
+            wall_seconds: wall(),
+            inside: None,
+        };
+        observe.boundary(&at, sys);
+    }
+    let measured = out.states.len().saturating_sub(1);
+    for (k, &x_target) in dry.states.iter().enumerate().skip(measured) {
         let index = k + 1;
         let turgor = dry.turgor0 * x_target;
-        set_state_flux(sys, dry.protocol, &fresh, x_target, turgor);
         let osmotic = dry.protocol == DryingProtocol::Osmotic;
-        let mut tests: Vec<SteadyTest> = (0..n_cells)
-            .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
-            .collect();
-        let mut history = RecentSamples::new(cfg.window);
-        let start_t = sys.state.t;
-        let start_step = sys.state.step;
-        let watch = Watch::start(&cfg.thresholds, index, Some(x_target));
-        let mut drain_end: Option<f64> = None;
+        // a run resumed inside this state takes up its loop variables (and its flux, in the
+        // System) where they were; else the state starts here
+        let within = inside.take().filter(|s| s.index == index);
+        let mut resumed_here = within.is_some();
+        let (mut tests, mut history, start_t, start_step, mut drain_end, watch, mut nth) =
+            match within {
+                Some(s) => (
+                    s.tests,
+                    RecentSamples {
+                        window: cfg.window,
+                        samples: s.history.into(),
+                    },
+                    s.start_t,
+                    s.start_step,
+                    s.drain_end,
+                    Watch::resume(&cfg.thresholds, index, Some(x_target), s.state_wall_seconds),
+                    s.nth,
+                ),
+                None => {
+                    set_state_flux(sys, dry.protocol, &fresh, x_target, turgor);
+                    let tests: Vec<SteadyTest> = (0..n_cells)
+                        .map(|_| SteadyTest::new(cfg.window, cfg.drift_per_us, cfg.pressure_tol))
+                        .collect();
+                    let watch = Watch::start(&cfg.thresholds, index, Some(x_target));
+                    let (t, step) = (sys.state.t, sys.state.step);
+                    (
+                        tests,
+                        RecentSamples::new(cfg.window),
+                        t,
+                        step,
+                        None,
+                        watch,
+                        0,
+                    )
+                }
+            };
         let (mut steady, mut time_to_steady) = (false, None);
         loop {
+            // a checkpoint every `checkpoint_every` steps of the state, at the top of a step (not
+            // again at the step a resumed run starts from: that is the checkpoint it read)
+            let every = dry.checkpoint_every;
+            let at_step = sys.state.step - start_step;
+            if every > 0 && at_step > 0 && at_step.is_multiple_of(every) && !resumed_here {
+                nth += 1;
+                let at = Boundary {
+                    out: &out,
+                    fresh: &fresh,
+                    wall_seconds: wall(),
+                    inside: Some(InState {
+                        index,
+                        nth,
+                        tests: tests.clone(),
+                        history: history.to_vec(),
+                        start_t,
+                        start_step,
+                        drain_end,
+                        state_wall_seconds: watch.elapsed(),
+                    }),
+                };
+                observe.boundary(&at, sys);
+            }
+            resumed_here = false;
             let draining = sys.flux.iter().any(|f| f.drain_to.is_some());
             if !draining && drain_end.is_none() {
                 drain_end = Some(sys.state.t);
@@ -350,7 +477,7 @@ pub fn run(
             let crossing = sys.flux.iter().any(|f| f.on || f.drain_to.is_some());
             sys.step();
             if crossing {
-                sys.x_over_x0 = fresh_x(sys).min(1.0);
+                sys.x_over_x0 = mean_x(sys, &fresh).min(1.0);
             }
         }
         for f in &mut sys.flux {
@@ -366,9 +493,27 @@ pub fn run(
             steady,
             time_to_steady_s: time_to_steady,
             t_s: sys.state.t,
-            wall_seconds: clock.elapsed().as_secs_f64(),
+            wall_seconds: wall(),
         });
         observe.state(out.states.last().expect("this state"), sys);
+        if index < dry.states.len() {
+            let at = Boundary {
+                out: &out,
+                fresh: &fresh,
+                wall_seconds: wall(),
+                inside: None,
+            };
+            observe.boundary(&at, sys);
+        }
     }
     out
+}
+
+/// The mean over the cells of M / M_fresh.
+fn mean_x(sys: &System, fresh: &[f64]) -> f64 {
+    let n = sys.state.cells.len();
+    (0..n)
+        .map(|c| sys.state.fluid_mass(c) / fresh[c])
+        .sum::<f64>()
+        / n as f64
 }
