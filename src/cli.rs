@@ -172,6 +172,10 @@ pub struct RunArgs {
     /// Run again the runs recorded as unstable, failed or stopped.
     #[arg(long)]
     pub retry_failed: bool,
+    /// Keep the checkpoints of the runs that end (by default each is removed once its run's
+    /// records are published); a later `harness run` without it removes them.
+    #[arg(long)]
+    pub keep_checkpoints: bool,
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,

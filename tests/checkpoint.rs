@@ -449,3 +449,35 @@ fn a_torn_or_altered_checkpoint_is_refused_and_the_run_starts_over() {
         assert_same_as_reference(&out, "its checkpoint was refused", case);
     }
 }
+
+#[test]
+fn keep_checkpoints_leaves_a_finished_runs_checkpoint_until_a_run_without_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    std::fs::write(&m, DRYING).unwrap();
+    let out = dir.path().join("runs");
+    let r = run_cmd(&m, &out, &[])
+        .arg("--keep-checkpoints")
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (_, kept) = checkpoints(&out);
+    assert_eq!(kept.len(), 1, "{kept:?}");
+    // the run is done and its records are a run's never interrupted
+    let (a, b) = (
+        run_dirs(&reference().join("runs"), "ck"),
+        run_dirs(&out, "ck"),
+    );
+    assert!(
+        std::fs::read(a[0].join("series.parquet")).unwrap()
+            == std::fs::read(b[0].join("series.parquet")).unwrap()
+    );
+    // the next run without the flag simulates nothing and removes it
+    let again = run_cmd(&m, &out, &[]).output().unwrap();
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        err.contains("0 done") && err.contains("1 already recorded"),
+        "{err}"
+    );
+    assert!(checkpoints(&out).1.is_empty());
+}

@@ -991,3 +991,136 @@ fn a_submission_freezes_the_material_files_its_manifest_names() {
     );
     assert!(!work.join("runs/up").exists());
 }
+
+/// A tiny drying run of about ten seconds (five states of 40 us each), checkpointed every 2 us
+/// inside its states.
+const LONG_DRYING: &str = r#"
+name = "sig"
+[base]
+protocol = "drying"
+[base.params]
+n-wall = 300
+n-fluid = 400
+smoothing-length = "11.6 um"
+lj-resolution-scaling = true
+relax-time = "1 us"
+max-time = "2 us"
+min-time = "1 us"
+permeability = 2.5e-5
+dryness-states = "0.9, 0.8, 0.7, 0.6, 0.5"
+state-min-time = "40 us"
+state-max-time = "41 us"
+h-update = "per_particle"
+checkpoint-every = "2 us"
+[recording]
+every = 25
+frames = ["states", "end"]
+fields = ["pressure", "velocity"]
+"#;
+
+#[test]
+fn slurm_a_task_signalled_before_its_time_limit_checkpoints_and_the_next_submission_finishes_it() {
+    let Some(_cluster) = cluster() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("m.toml"), LONG_DRYING).unwrap();
+    let (local, out) = (tmp.path().join("local"), tmp.path().join("slurm"));
+    let s = submit_in(tmp.path(), "m.toml", &out, &["--time", "10"]);
+    assert!(s.contains("1 run as 1 array"), "{s}");
+    let sub1 = out.join("sig/slurm/1");
+    let script = std::fs::read_to_string(sub1.join("array-0.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --signal=B:USR1@120\n"), "{script}");
+    // the time-limit signal, sent once the run is inside its dryness states (its first
+    // checkpoint is the fresh state's), as Slurm sends it 120 s before the limit
+    let ckpts = out.join("sig/.checkpoints");
+    let t0 = Instant::now();
+    while std::fs::read_dir(&ckpts).map_or(0, |d| d.count()) == 0 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(600),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // well inside the first dryness state (40 us of 200 in all take about 2 s)
+    std::thread::sleep(Duration::from_millis(700));
+    let jobs1 = submission_jobs(&sub1);
+    ok(
+        &Command::new("scancel")
+            .args(["--batch", "--signal=USR1"])
+            .arg(&jobs1[0])
+            .output()
+            .unwrap(),
+        "scancel --signal=USR1",
+    );
+    wait_for(&jobs1);
+    let dirs = run_dirs(&out.join("sig"));
+    assert_eq!(dirs.len(), 1);
+    assert_eq!(
+        status_of(&dirs[0]),
+        None,
+        "the signalled run published nothing"
+    );
+    let log: String = std::fs::read_dir(sub1.join("logs"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect();
+    assert!(
+        log.contains("interrupted by SIGUSR1") && log.contains("resumes it from its checkpoint"),
+        "{log}"
+    );
+    let st = ok(
+        &harness()
+            .current_dir(tmp.path())
+            .args(["status", "m.toml", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap(),
+        "harness status",
+    );
+    assert!(
+        st.contains("interrupted: resumes from its checkpoint"),
+        "{st}"
+    );
+
+    // the next submission resumes it and it ends as a run never interrupted
+    submit_in(tmp.path(), "m.toml", &out, &[]);
+    wait_for(&submission_jobs(&out.join("sig/slurm/2")));
+    assert_eq!(status_of(&dirs[0]).as_deref(), Some("done"));
+    let run = json(&dirs[0].join("run.json"));
+    assert!(
+        run["summary"]["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w
+                .as_str()
+                .unwrap()
+                .starts_with("resumed from its checkpoint")),
+        "{run}"
+    );
+    assert_eq!(
+        std::fs::read_dir(&ckpts).unwrap().count(),
+        0,
+        "checkpoint left"
+    );
+    let local_run = harness()
+        .current_dir(tmp.path())
+        .args(["run", "m.toml", "--quiet", "--threads", "1", "--out"])
+        .arg(&local)
+        .output()
+        .unwrap();
+    ok(&local_run, "the uninterrupted local run");
+    let b = run_dirs(&local.join("sig"));
+    assert_eq!(dirs[0].file_name(), b[0].file_name());
+    for (f, skip) in [
+        ("series.parquet", &[][..]),
+        ("frames.parquet", &[][..]),
+        ("shapes.parquet", &[][..]),
+        ("states.parquet", &["wall_seconds"][..]),
+    ] {
+        assert!(
+            crate::harness::columns_text(&dirs[0].join(f), skip)
+                == crate::harness::columns_text(&b[0].join(f), skip),
+            "{f} of the signalled and resumed run differs from the uninterrupted run's"
+        );
+    }
+}

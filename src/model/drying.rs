@@ -204,6 +204,12 @@ pub trait Observer {
     /// dryness state. What [`Boundary`] holds and the System are all the rest of the run
     /// reads, so a checkpoint of them resumes it ([`Resume`]).
     fn boundary(&mut self, _at: &Boundary, _sys: &System) {}
+    /// Whether the run is asked to stop (a signal, src/runner/interrupt.rs), and why: inside a
+    /// dryness state it then ends at the top of the next step with a checkpoint there
+    /// ([`Self::boundary`]), during the inflation at the next sample, with none.
+    fn interrupted(&mut self) -> Option<String> {
+        None
+    }
 }
 
 /// The protocol's position at a point it can be resumed from: the outcome so far (its states
@@ -286,7 +292,7 @@ fn to_fresh(
     let mut fresh_window = RecentSamples::new(cfg.window);
     let infl = inflation::run(sys, cfg, &mut |smp, sys| {
         fresh_window.push(smp.clone());
-        observe.sample(smp, sys)
+        observe.sample(smp, sys) && observe.interrupted().is_none()
     });
     let mut out = DryingOutcome {
         status: infl.status.clone(),
@@ -402,11 +408,16 @@ pub fn run(
         let (mut steady, mut time_to_steady) = (false, None);
         loop {
             // a checkpoint every `checkpoint_every` steps of the state, at the top of a step (not
-            // again at the step a resumed run starts from: that is the checkpoint it read)
+            // again at the step a resumed run starts from: that is the checkpoint it read), and
+            // one wherever the run is interrupted, so the next run goes on from this very step
+            // (not counted in `nth`, which numbers the checkpoints an uninterrupted run writes)
             let every = dry.checkpoint_every;
             let at_step = sys.state.step - start_step;
-            if every > 0 && at_step > 0 && at_step.is_multiple_of(every) && !resumed_here {
-                nth += 1;
+            let periodic =
+                every > 0 && at_step > 0 && at_step.is_multiple_of(every) && !resumed_here;
+            let interrupted = observe.interrupted();
+            if periodic || interrupted.is_some() {
+                nth += u64::from(periodic);
                 let at = Boundary {
                     out: &out,
                     fresh: &fresh,
@@ -423,6 +434,14 @@ pub fn run(
                     }),
                 };
                 observe.boundary(&at, sys);
+            }
+            if let Some(why) = interrupted {
+                out.status = Status::Stopped {
+                    reason: format!("{why}: checkpointed in state {index}"),
+                    step: sys.state.step,
+                    t_s: sys.state.t,
+                };
+                return out;
             }
             resumed_here = false;
             let draining = sys.flux.iter().any(|f| f.drain_to.is_some());

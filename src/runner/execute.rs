@@ -15,6 +15,7 @@ use crate::record::run_json::finite;
 use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, SHAPES, STATES};
 use crate::record::table::{Table, Values};
 use crate::record::{self, RUNNING, RunRecord, RunStatus, Running, Summary, lock, provenance};
+use crate::runner::interrupt;
 use crate::runner::single::{self, RunError};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -38,6 +39,8 @@ pub struct Context<'a> {
     pub out: &'a Path,
     pub threads: usize,
     pub jobs: usize,
+    /// Leave the run's checkpoint once its records are published (`--keep-checkpoints`).
+    pub keep_checkpoints: bool,
 }
 
 pub fn run_dir(ctx: &Context, spec: &RunSpec) -> PathBuf {
@@ -90,6 +93,27 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
             failed(format!("panicked: {msg}"))
         }
     };
+    if let Some(signal) = interrupt::requested()
+        && exec.status == RunStatus::Stopped
+    {
+        // asked to stop (a Slurm task near its time limit): nothing is published, the run is
+        // left as a killed one is (its running.json, its checkpoint), and the next `harness
+        // run` or submission resumes it from the checkpoint it wrote at the signal
+        let _ = std::fs::remove_dir_all(&staged);
+        let resumes = if checkpoint::path(ctx.out, ctx.experiment, &spec.id).exists() {
+            "the next harness run or submission resumes it from its checkpoint"
+        } else {
+            "no checkpoint yet (still inflating): the next harness run or submission starts it over"
+        };
+        return Execution {
+            status: RunStatus::Stopped,
+            reason: Some(format!(
+                "interrupted by {}, not finished: {resumes}",
+                interrupt::name(signal)
+            )),
+            summary: None,
+        };
+    }
     let record = RunRecord {
         schema_version: crate::manifest::id::SCHEMA_VERSION,
         run_id: spec.id.clone(),
@@ -134,7 +158,9 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     }
     // the run is over (whatever its status): its checkpoint has nothing left to resume. A kill
     // before this leaves one beside a finished run, which `clear_finished_checkpoints` removes
-    let _ = checkpoint::remove(&ckpt);
+    if !ctx.keep_checkpoints {
+        let _ = checkpoint::remove(&ckpt);
+    }
     exec
 }
 
@@ -482,6 +508,10 @@ impl Observer for Recorder<'_> {
         if self.at_states {
             self.frame(sys);
         }
+    }
+
+    fn interrupted(&mut self) -> Option<String> {
+        interrupt::requested().map(|s| format!("interrupted by {}", interrupt::name(s)))
     }
 
     fn boundary(&mut self, at: &Boundary, sys: &System) {

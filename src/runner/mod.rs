@@ -1,7 +1,8 @@
-//! Running simulations: one run (`single`), one run with its records (`execute`), and the plan
-//! executor over a manifest's grid (`plan`).
+//! Running simulations: one run (`single`), one run with its records (`execute`), the plan
+//! executor over a manifest's grid (`plan`), and a signal's request to stop (`interrupt`).
 
 pub mod execute;
+pub mod interrupt;
 pub mod plan;
 pub mod single;
 

@@ -82,6 +82,8 @@ pub struct RunOptions {
     pub retry_failed: bool,
     pub out: PathBuf,
     pub progress: bool,
+    /// Leave the checkpoints of the runs that end (`--keep-checkpoints`).
+    pub keep_checkpoints: bool,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -147,7 +149,9 @@ fn wanted(state: &RunState, opts: &RunOptions) -> bool {
 pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Report> {
     write_plan(exp, &opts.out)?;
     record::clear_dead_staging(&opts.out, &exp.name)?;
-    execute::clear_finished_checkpoints(&opts.out, &exp.name);
+    if !opts.keep_checkpoints {
+        execute::clear_finished_checkpoints(&opts.out, &exp.name);
+    }
     let Selection {
         todo,
         skipped,
@@ -179,6 +183,7 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
         out: &opts.out,
         threads: opts.threads,
         jobs: opts.jobs,
+        keep_checkpoints: opts.keep_checkpoints,
     };
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs.max(1).min(todo.len().max(1)) {

@@ -15,6 +15,9 @@ pub struct Directives {
     pub account: Option<String>,
     /// Extra `#SBATCH` lines, verbatim.
     pub extra: Vec<String>,
+    /// Seconds before the time limit at which a task is sent SIGUSR1 (0: not at all); only the
+    /// array scripts ask for it.
+    pub signal_lead: u32,
 }
 
 impl Directives {
@@ -67,11 +70,17 @@ pub fn array(
 #SBATCH --job-name=cellsph-{experiment}
 #SBATCH --array={array}
 #SBATCH --output=logs/%A_%a.out
-{directives}set -eu
+{signal}{directives}set -eu
 cd -- {cwd}
 exec {harness} slurm-task {submission} --array {k}
 ",
         array = array_spec(n_tasks, max_parallel),
+        // to the batch shell, which `exec` makes the harness: it checkpoints and ends
+        signal = if d.signal_lead > 0 {
+            format!("#SBATCH --signal=B:USR1@{}\n", d.signal_lead)
+        } else {
+            String::new()
+        },
         directives = d.lines(),
         cwd = sh_path(p.cwd),
         harness = sh_path(p.harness),
@@ -128,6 +137,7 @@ mod tests {
             mem: None,
             account: None,
             extra: vec!["--qos=low".into()],
+            signal_lead: 90,
         };
         let p = Paths {
             harness: Path::new("/opt/bin/harness"),
@@ -141,6 +151,7 @@ mod tests {
             "#SBATCH --partition=short\n",
             "#SBATCH --time=1:00:00\n",
             "#SBATCH --qos=low\n",
+            "#SBATCH --signal=B:USR1@90\n",
             "cd -- '/home/me/it'\\''s $(here)'\n",
             "exec '/opt/bin/harness' slurm-task '/home/me/runs/x/slurm/1' --array 0\n",
         ] {
@@ -160,5 +171,7 @@ mod tests {
             r.contains("report 'a b.toml' --out '/o' --reports '/r' --data '/d'\n"),
             "{r}"
         );
+        // the report job has no run to checkpoint: no signal for it
+        assert!(!r.contains("--signal"), "{r}");
     }
 }

@@ -36,6 +36,12 @@ pub struct SubmitOptions {
     /// (repeat for several).
     #[arg(long = "sbatch", value_name = "LINE", allow_hyphen_values = true)]
     pub sbatch: Vec<String>,
+    /// Seconds before its time limit at which Slurm signals a task (#SBATCH
+    /// --signal=B:USR1@SECONDS): the task then checkpoints its run and ends, and the next
+    /// submission resumes it. 0: no signal (a task killed at its limit resumes from its last
+    /// checkpoint).
+    #[arg(long, value_name = "SECONDS", default_value_t = 120)]
+    pub signal_lead: u32,
     /// At most K tasks at once (--array=...%K); when the grid needs several arrays, each
     /// starts after the one before it ended, so K holds for the whole grid.
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
@@ -102,6 +108,7 @@ fn directives(args: &SubmitOptions) -> Result<Directives, Vec<String>> {
         mem: args.mem.clone(),
         account: args.account.clone(),
         extra: args.sbatch.clone(),
+        signal_lead: args.signal_lead,
     })
 }
 

@@ -8,6 +8,7 @@ use crate::manifest;
 use crate::record::lock::{self, Claim};
 use crate::record::{self, RunState, RunStatus, provenance};
 use crate::runner::execute::{self, Context};
+use crate::runner::interrupt;
 use std::path::{Path, PathBuf};
 
 /// Which task of which submission this is (`harness slurm-task SUBMISSION --array K`).
@@ -89,7 +90,12 @@ pub fn run_task(args: &TaskRef) -> Result<RunStatus, Error> {
         out: &out,
         threads,
         jobs: 1,
+        keep_checkpoints: false,
     };
+    // the signal the script asks for before the time limit, and Slurm's at it: the run
+    // checkpoints and ends unpublished, for the next submission to resume
+    interrupt::install(&[libc::SIGUSR1, libc::SIGTERM])
+        .map_err(|e| Error::Failed(format!("{head}: cannot take signals: {e}")))?;
     let e = execute::execute(&ctx, spec, &|_| {});
     println!(
         "{head}: {}{}",

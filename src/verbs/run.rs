@@ -23,6 +23,7 @@ pub fn run(args: RunArgs) -> Result<(), Error> {
         retry_failed: args.retry_failed,
         out: args.out.out,
         progress: !args.quiet,
+        keep_checkpoints: args.keep_checkpoints,
     };
     let r = plan::run_experiment(&exp, &opts).map_err(|e| Error::Failed(e.to_string()))?;
     eprintln!(

@@ -39,6 +39,7 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Error> {
         retry_failed: true,
         out: out.clone(),
         progress: args.summary == SummaryFormat::Text,
+        keep_checkpoints: false,
     };
     plan::run_experiment(&exp, &opts).map_err(|e| Error::Failed(e.to_string()))?;
     let rec: RunRecord = record::run_json::read(&dir.join(record::RUN_JSON))
