@@ -2,7 +2,8 @@
 //! shell, on any machine), and on a real Slurm cluster: a throttled array runs every run and then
 //! its report job, a task on two CPUs gives the bits of a local one-thread run, a cancelled array
 //! is completed by the next submit without redoing a done run, a grid larger than MaxArraySize
-//! goes out as several arrays, and shell metacharacters in paths and labels are never executed.
+//! goes out as several arrays, shell metacharacters in paths and labels are never executed, and a
+//! task signalled before its time limit checkpoints and the next submission finishes its run.
 //!
 //! The cluster tests need `sbatch` on the PATH and a cluster named `ci` (the one `.ci/slurm-up.sh`
 //! starts; set CELLSPH_SLURM_TESTS=1 to run them on another): otherwise they say they skipped and
