@@ -1125,3 +1125,58 @@ fn slurm_a_task_signalled_before_its_time_limit_checkpoints_and_the_next_submiss
         );
     }
 }
+
+#[test]
+fn slurm_a_task_reaching_its_time_limit_is_signalled_by_slurm_and_a_resubmission_finishes_it() {
+    let Some(_cluster) = cluster() else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    // a minute or more of simulating; the limit is a minute and the signal asked for 59 s
+    // before it, so Slurm sends it at its first time-limit check of the task (slurmctld checks
+    // every 30 s and may send a signal up to a minute early), before the run could end
+    let m = LONG_DRYING
+        .replace("name = \"sig\"", "name = \"limit\"")
+        .replace("state-min-time = \"40 us\"", "state-min-time = \"400 us\"")
+        .replace("state-max-time = \"41 us\"", "state-max-time = \"401 us\"")
+        .replace("checkpoint-every = \"2 us\"", "checkpoint-every = \"5 us\"");
+    std::fs::write(tmp.path().join("m.toml"), m).unwrap();
+    let out = tmp.path().join("slurm");
+    submit_in(
+        tmp.path(),
+        "m.toml",
+        &out,
+        &["--time", "1", "--signal-lead", "59"],
+    );
+    let sub1 = out.join("limit/slurm/1");
+    wait_for(&submission_jobs(&sub1));
+    let log: String = std::fs::read_dir(sub1.join("logs"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect();
+    assert!(log.contains("stopped (interrupted by SIGUSR1"), "{log}");
+    let dirs = run_dirs(&out.join("limit"));
+    assert_eq!(
+        status_of(&dirs[0]),
+        None,
+        "the signalled run published nothing"
+    );
+    let checkpointed = out.join("limit/.checkpoints").read_dir().unwrap().count() == 1;
+    // the next submission, with no limit, finishes it: from its checkpoint if the signal came
+    // after the inflation, from the start if during it (there is none to resume from then)
+    submit_in(tmp.path(), "m.toml", &out, &["--signal-lead", "0"]);
+    let sub2 = out.join("limit/slurm/2");
+    let script = std::fs::read_to_string(sub2.join("array-0.sbatch")).unwrap();
+    assert!(!script.contains("--signal"), "{script}");
+    wait_for(&submission_jobs(&sub2));
+    assert_eq!(status_of(&dirs[0]).as_deref(), Some("done"));
+    let run = json(&dirs[0].join("run.json"));
+    let resumed = run["summary"]["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| {
+            w.as_str()
+                .unwrap()
+                .starts_with("resumed from its checkpoint")
+        });
+    assert_eq!(resumed, checkpointed, "{run}");
+}
