@@ -230,7 +230,8 @@ fn a_payload_that_is_cut_or_does_not_fit_the_scene_is_refused() {
     assert!(matches!(r, Err(single::RunError::Misfit(_))));
 }
 
-const DRYING: &str = r#"
+/// A tiny drying run of three states (tests/slurm.rs lengthens it).
+pub const DRYING: &str = r#"
 name = "ck"
 [base]
 scene = "single"

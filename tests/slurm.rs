@@ -993,37 +993,43 @@ fn a_submission_freezes_the_material_files_its_manifest_names() {
     assert!(!work.join("runs/up").exists());
 }
 
-/// A tiny drying run of about ten seconds (five states of 40 us each), checkpointed every 2 us
-/// inside its states.
-const LONG_DRYING: &str = r#"
-name = "sig"
-[base]
-protocol = "drying"
-[base.params]
-n-wall = 300
-n-fluid = 400
-smoothing-length = "11.6 um"
-lj-resolution-scaling = true
-relax-time = "1 us"
-max-time = "2 us"
-min-time = "1 us"
-permeability = 2.5e-5
-dryness-states = "0.9, 0.8, 0.7, 0.6, 0.5"
-state-min-time = "40 us"
-state-max-time = "41 us"
-h-update = "per_particle"
-checkpoint-every = "2 us"
-[recording]
-every = 25
-frames = ["states", "end"]
-fields = ["pressure", "velocity"]
-"#;
+/// The tiny drying run of tests/checkpoint.rs named `name`, over five states of `state_us`
+/// microseconds each (40: about ten seconds in all), checkpointed every `every_us` inside them.
+fn long_drying(name: &str, state_us: u32, every_us: u32) -> String {
+    let mut m = crate::checkpoint::DRYING.to_string();
+    for (from, to) in [
+        ("name = \"ck\"".to_string(), format!("name = \"{name}\"")),
+        (
+            "dryness-states = \"0.9, 0.8, 0.7\"".into(),
+            "dryness-states = \"0.9, 0.8, 0.7, 0.6, 0.5\"".into(),
+        ),
+        (
+            "state-min-time = \"2 us\"".into(),
+            format!("state-min-time = \"{state_us} us\""),
+        ),
+        (
+            "state-max-time = \"3 us\"".into(),
+            format!("state-max-time = \"{} us\"", state_us + 1),
+        ),
+        (
+            "checkpoint-every = \"0.5 us\"".into(),
+            format!("checkpoint-every = \"{every_us} us\""),
+        ),
+    ] {
+        assert!(
+            m.contains(&from),
+            "{from} is not in the checkpoint tests' manifest"
+        );
+        m = m.replace(&from, &to);
+    }
+    m
+}
 
 #[test]
 fn slurm_a_task_signalled_before_its_time_limit_checkpoints_and_the_next_submission_finishes_it() {
     let Some(_cluster) = cluster() else { return };
     let tmp = tempfile::tempdir().unwrap();
-    std::fs::write(tmp.path().join("m.toml"), LONG_DRYING).unwrap();
+    std::fs::write(tmp.path().join("m.toml"), long_drying("sig", 40, 2)).unwrap();
     let (local, out) = (tmp.path().join("local"), tmp.path().join("slurm"));
     let s = submit_in(tmp.path(), "m.toml", &out, &["--time", "10"]);
     assert!(s.contains("1 run as 1 array"), "{s}");
@@ -1133,11 +1139,7 @@ fn slurm_a_task_reaching_its_time_limit_is_signalled_by_slurm_and_a_resubmission
     // a minute or more of simulating; the limit is a minute and the signal asked for 59 s
     // before it, so Slurm sends it at its first time-limit check of the task (slurmctld checks
     // every 30 s and may send a signal up to a minute early), before the run could end
-    let m = LONG_DRYING
-        .replace("name = \"sig\"", "name = \"limit\"")
-        .replace("state-min-time = \"40 us\"", "state-min-time = \"400 us\"")
-        .replace("state-max-time = \"41 us\"", "state-max-time = \"401 us\"")
-        .replace("checkpoint-every = \"2 us\"", "checkpoint-every = \"5 us\"");
+    let m = long_drying("limit", 400, 5);
     std::fs::write(tmp.path().join("m.toml"), m).unwrap();
     let out = tmp.path().join("slurm");
     submit_in(

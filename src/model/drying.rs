@@ -333,6 +333,23 @@ fn to_fresh(
     (out, Some(fresh))
 }
 
+/// A boundary between two states, shown to the observer: nothing of a state loop to keep.
+fn between_states(
+    observe: &mut dyn Observer,
+    out: &DryingOutcome,
+    fresh: &[f64],
+    wall_seconds: f64,
+    sys: &System,
+) {
+    let at = Boundary {
+        out,
+        fresh,
+        wall_seconds,
+        inside: None,
+    };
+    observe.boundary(&at, sys);
+}
+
 /// Inflates, then dries through every state. `observe` sees every sample (with its state index)
 /// and may stop the run, and sees every state as it is measured and every boundary between two.
 /// With `resume`, the run goes on from that boundary (`sys` restored as it was there).
@@ -356,13 +373,7 @@ pub fn run(
     let n_cells = sys.state.cells.len();
     // a resumed run starts at the boundary its checkpoint was taken at
     if !resumed && !dry.states.is_empty() {
-        let at = Boundary {
-            out: &out,
-            fresh: &fresh,
-            wall_seconds: wall(),
-            inside: None,
-        };
-        observe.boundary(&at, sys);
+        between_states(observe, &out, &fresh, wall(), sys);
     }
     let measured = out.states.len().saturating_sub(1);
     for (k, &x_target) in dry.states.iter().enumerate().skip(measured) {
@@ -516,13 +527,7 @@ pub fn run(
         });
         observe.state(out.states.last().expect("this state"), sys);
         if index < dry.states.len() {
-            let at = Boundary {
-                out: &out,
-                fresh: &fresh,
-                wall_seconds: wall(),
-                inside: None,
-            };
-            observe.boundary(&at, sys);
+            between_states(observe, &out, &fresh, wall(), sys);
         }
     }
     out

@@ -305,19 +305,18 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn the_drift_measured_stale_check_decides_as_the_full_one() {
-        let mut rng = SplitMix64::new(11);
-        let (nw, nf) = (150, 250);
-        let mut s = State {
+    /// One cell of wall particles at `wall` and fluid at `fluid` with smoothing lengths `h`.
+    fn one_cell(wall: Vec<DVec3>, fluid: Vec<DVec3>, h: Vec<f64>) -> State {
+        let (nw, nf) = (wall.len(), fluid.len());
+        State {
             wall: WallState {
-                x: cloud(&mut rng, nw),
+                x: wall,
                 cell: vec![0; nw],
                 ..Default::default()
             },
             fluid: FluidState {
-                x: cloud(&mut rng, nf),
-                h: vec![0.6; nf],
+                x: fluid,
+                h,
                 cell: vec![0; nf],
                 ..Default::default()
             },
@@ -326,7 +325,14 @@ mod tests {
                 fluid: 0..nf,
             }],
             ..Default::default()
-        };
+        }
+    }
+
+    #[test]
+    fn the_drift_measured_stale_check_decides_as_the_full_one() {
+        let mut rng = SplitMix64::new(11);
+        let (nw, nf) = (150, 250);
+        let mut s = one_cell(cloud(&mut rng, nw), cloud(&mut rng, nf), vec![0.6; nf]);
         let (support, skin) = (2.0, 0.4);
         let mut nb = Neighbourhood::new(true, true, 1.0, skin);
         assert!(nb.update(&s, support), "the first update builds");
@@ -366,24 +372,7 @@ mod tests {
         let mut rng = SplitMix64::new(5);
         let (nw, nf) = (120, 200);
         let h: Vec<f64> = (0..nf).map(|_| 0.5 + 0.2 * rng.uniform()).collect();
-        let mut s = State {
-            wall: WallState {
-                x: cloud(&mut rng, nw),
-                cell: vec![0; nw],
-                ..Default::default()
-            },
-            fluid: FluidState {
-                x: cloud(&mut rng, nf),
-                h,
-                cell: vec![0; nf],
-                ..Default::default()
-            },
-            cells: vec![CellRange {
-                wall: 0..nw,
-                fluid: 0..nf,
-            }],
-            ..Default::default()
-        };
+        let mut s = one_cell(cloud(&mut rng, nw), cloud(&mut rng, nf), h);
         let mut nb = Neighbourhood::new(true, true, 1.0, 0.4);
         nb.ww_range = 0.8;
         nb.update(&s, 2.0);
