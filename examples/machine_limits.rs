@@ -6,6 +6,7 @@
 //! `cargo run --release --example machine_limits` (pin it with `taskset -c 1` on a busy
 //! machine). Each figure is the best of seven repetitions.
 
+use cellsph::model::rng::SplitMix64;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -15,7 +16,7 @@ use std::time::Instant;
 const CHAINS: usize = 12;
 
 /// The best of seven timings of `f`, in seconds.
-fn best(mut f: impl FnMut()) -> f64 {
+fn best(f: &dyn Fn()) -> f64 {
     (0..7)
         .map(|_| {
             let t = Instant::now();
@@ -29,73 +30,58 @@ fn best(mut f: impl FnMut()) -> f64 {
 mod x86 {
     use super::CHAINS;
     use std::arch::x86_64::*;
+    use std::hint::black_box;
 
-    /// `iters` rounds of CHAINS independent 256-bit f64 FMAs; returns a value so none is dead.
-    #[target_feature(enable = "avx2,fma")]
-    pub fn fma_f64_256(iters: u64) -> f64 {
-        let (a, b) = (_mm256_set1_pd(0.999_999), _mm256_set1_pd(1e-9));
-        let mut acc = [_mm256_set1_pd(1.0); CHAINS];
-        for _ in 0..iters {
-            for x in acc.iter_mut() {
-                *x = _mm256_fmadd_pd(*x, a, b);
+    /// `$name(iters)`: `iters` rounds of CHAINS independent FMAs on the vectors `$set1` makes
+    /// (`$fma` multiplies and adds them), the accumulators kept alive by `black_box`.
+    macro_rules! fma_rounds {
+        ($name:ident, $features:literal, $set1:ident, $fma:ident, $a:expr, $b:expr) => {
+            #[target_feature(enable = $features)]
+            pub fn $name(iters: u64) {
+                let (a, b) = ($set1($a), $set1($b));
+                let mut acc = [$set1(1.0); CHAINS];
+                for _ in 0..iters {
+                    for x in acc.iter_mut() {
+                        *x = $fma(*x, a, b);
+                    }
+                }
+                black_box(acc);
             }
-        }
-        let mut out = [0.0; 4];
-        let s = acc
-            .iter()
-            .fold(_mm256_setzero_pd(), |s, x| _mm256_add_pd(s, *x));
-        // SAFETY: `out` holds four f64
-        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), s) };
-        out.iter().sum()
+        };
     }
 
-    #[target_feature(enable = "avx2,fma")]
-    pub fn fma_f32_256(iters: u64) -> f32 {
-        let (a, b) = (_mm256_set1_ps(0.999_9), _mm256_set1_ps(1e-6));
-        let mut acc = [_mm256_set1_ps(1.0); CHAINS];
-        for _ in 0..iters {
-            for x in acc.iter_mut() {
-                *x = _mm256_fmadd_ps(*x, a, b);
-            }
-        }
-        let mut out = [0.0; 8];
-        let s = acc
-            .iter()
-            .fold(_mm256_setzero_ps(), |s, x| _mm256_add_ps(s, *x));
-        // SAFETY: `out` holds eight f32
-        unsafe { _mm256_storeu_ps(out.as_mut_ptr(), s) };
-        out.iter().sum()
-    }
-
-    #[target_feature(enable = "avx512f")]
-    pub fn fma_f64_512(iters: u64) -> f64 {
-        let (a, b) = (_mm512_set1_pd(0.999_999), _mm512_set1_pd(1e-9));
-        let mut acc = [_mm512_set1_pd(1.0); CHAINS];
-        for _ in 0..iters {
-            for x in acc.iter_mut() {
-                *x = _mm512_fmadd_pd(*x, a, b);
-            }
-        }
-        _mm512_reduce_add_pd(
-            acc.iter()
-                .fold(_mm512_setzero_pd(), |s, x| _mm512_add_pd(s, *x)),
-        )
-    }
-
-    #[target_feature(enable = "avx512f")]
-    pub fn fma_f32_512(iters: u64) -> f32 {
-        let (a, b) = (_mm512_set1_ps(0.999_9), _mm512_set1_ps(1e-6));
-        let mut acc = [_mm512_set1_ps(1.0); CHAINS];
-        for _ in 0..iters {
-            for x in acc.iter_mut() {
-                *x = _mm512_fmadd_ps(*x, a, b);
-            }
-        }
-        _mm512_reduce_add_ps(
-            acc.iter()
-                .fold(_mm512_setzero_ps(), |s, x| _mm512_add_ps(s, *x)),
-        )
-    }
+    fma_rounds!(
+        f64_256,
+        "avx2,fma",
+        _mm256_set1_pd,
+        _mm256_fmadd_pd,
+        0.999_999,
+        1e-9
+    );
+    fma_rounds!(
+        f32_256,
+        "avx2,fma",
+        _mm256_set1_ps,
+        _mm256_fmadd_ps,
+        0.999_9,
+        1e-6
+    );
+    fma_rounds!(
+        f64_512,
+        "avx512f",
+        _mm512_set1_pd,
+        _mm512_fmadd_pd,
+        0.999_999,
+        1e-9
+    );
+    fma_rounds!(
+        f32_512,
+        "avx512f",
+        _mm512_set1_ps,
+        _mm512_fmadd_ps,
+        0.999_9,
+        1e-6
+    );
 }
 
 /// One 64-byte record, aligned to a cache line.
@@ -121,43 +107,37 @@ fn main() {
     let mut rows: Vec<(String, f64, &str)> = Vec::new();
     #[cfg(target_arch = "x86_64")]
     {
-        let flops = |lanes: usize| (iters * CHAINS as u64 * lanes as u64 * 2) as f64;
+        // the best rate of `rounds` on vectors of `lanes` values
+        let mut fma = |what: &str, lanes: u64, rounds: &dyn Fn()| {
+            let flops = (iters * CHAINS as u64 * lanes * 2) as f64;
+            rows.push((what.into(), flops / best(rounds) / 1e9, "GFLOP/s"));
+        };
         if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-            // SAFETY: the features were detected
-            let t = best(|| {
-                black_box(unsafe { x86::fma_f64_256(black_box(iters)) });
+            // SAFETY (each call): the features were detected
+            fma("f64 FMA, 256-bit", 4, &|| unsafe {
+                x86::f64_256(black_box(iters))
             });
-            rows.push(("f64 FMA, 256-bit".into(), flops(4) / t / 1e9, "GFLOP/s"));
-            let t = best(|| {
-                black_box(unsafe { x86::fma_f32_256(black_box(iters)) });
+            fma("f32 FMA, 256-bit", 8, &|| unsafe {
+                x86::f32_256(black_box(iters))
             });
-            rows.push(("f32 FMA, 256-bit".into(), flops(8) / t / 1e9, "GFLOP/s"));
         }
         if is_x86_feature_detected!("avx512f") {
-            let t = best(|| {
-                black_box(unsafe { x86::fma_f64_512(black_box(iters)) });
+            fma("f64 FMA, 512-bit", 8, &|| unsafe {
+                x86::f64_512(black_box(iters))
             });
-            rows.push(("f64 FMA, 512-bit".into(), flops(8) / t / 1e9, "GFLOP/s"));
-            let t = best(|| {
-                black_box(unsafe { x86::fma_f32_512(black_box(iters)) });
+            fma("f32 FMA, 512-bit", 16, &|| unsafe {
+                x86::f32_512(black_box(iters))
             });
-            rows.push(("f32 FMA, 512-bit".into(), flops(16) / t / 1e9, "GFLOP/s"));
         }
     }
-    // 2 MB of 64-byte records and 4 M random indices into them (SplitMix64)
+    // 2 MB of 64-byte records and 4 M random indices into them
     let n = (2 << 20) / 64;
     let records: Vec<Record> = (0..n).map(|i| Record([i as f64; 8])).collect();
-    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut rng = SplitMix64::new(24);
     let idx: Vec<u32> = (0..(4 << 20))
-        .map(|_| {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) % n as u64) as u32
-        })
+        .map(|_| (rng.next_u64() % n as u64) as u32)
         .collect();
-    let t = best(|| {
+    let t = best(&|| {
         black_box(gather(black_box(&records), black_box(&idx)));
     });
     let loads = idx.len() as f64 / t;

@@ -496,18 +496,27 @@ pub fn size_problems(p: &Params, n_cells: usize) -> Vec<Invalid> {
     errs
 }
 
+/// Every problem of `p` as the parameters of a scene of `n_cells` cells: the cross-field rules
+/// and per-cell limits of [`Params::validate_keyed`], then, once each count is in its own range
+/// (one cause, one message), the scene's totals of [`size_problems`].
+pub fn problems(p: &Params, n_cells: usize) -> Vec<Invalid> {
+    let errs = p.validate_keyed();
+    if errs.is_empty() {
+        size_problems(p, n_cells)
+    } else {
+        errs
+    }
+}
+
 /// Identical cells centred at `centres`, each with its own wall, fluid, mass transfer and
 /// contraction field. Fluid and wall-fluid pairs stay inside one cell; with more than one cell
 /// the walls of different cells interact through the pectin springs (pairs chosen here, within
 /// t_p + `pectin-pair-range` mean edges) and the cell-cell LJ repulsion.
 pub fn cells_at(p: &Params, centres: &[DVec3], dries: bool) -> Result<Built, Vec<String>> {
-    let mut errs = p.validate();
-    if errs.is_empty() {
-        errs = size_problems(p, centres.len())
-            .into_iter()
-            .map(|e| e.message)
-            .collect();
-    }
+    let errs: Vec<String> = problems(p, centres.len())
+        .into_iter()
+        .map(|e| e.message)
+        .collect();
     if !errs.is_empty() {
         return Err(errs);
     }

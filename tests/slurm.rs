@@ -547,6 +547,25 @@ fn submit_in(cwd: &Path, manifest: &str, out: &Path, extra: &[&str]) -> String {
     ok(&r, "harness submit")
 }
 
+/// `harness status m.toml --out OUT` run in `cwd`, its output.
+fn status_in(cwd: &Path, out: &Path) -> String {
+    let r = harness()
+        .current_dir(cwd)
+        .args(["status", "m.toml", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    ok(&r, "harness status")
+}
+
+/// Every task log of a submission, as one text.
+fn task_logs(sub: &Path) -> String {
+    std::fs::read_dir(sub.join("logs"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect()
+}
+
 /// Four tiny runs (a second or so each): what a throttled array and its report job need.
 fn four_runs() -> String {
     format!("{TINY}[grid.product]\nrelax-time = [\"1 us\", \"1.1 us\", \"1.2 us\", \"1.3 us\"]\n")
@@ -597,13 +616,7 @@ fn slurm_a_throttled_array_runs_every_run_then_the_report_job() {
     );
     assert!(reports.join("tiny/README.md").exists());
     // the scheduler's view beside the harness's, and nothing left to submit
-    let st = harness()
-        .current_dir(tmp.path())
-        .args(["status", "m.toml", "--out"])
-        .arg(&remote)
-        .output()
-        .unwrap();
-    let st = ok(&st, "harness status");
+    let st = status_in(tmp.path(), &remote);
     let slurm = st
         .split("slurm: ")
         .nth(1)
@@ -734,15 +747,7 @@ fn slurm_a_cancelled_array_is_completed_by_the_next_submit_without_redoing_done_
         "{} done",
         done_before.len()
     );
-    let st = ok(
-        &harness()
-            .current_dir(tmp.path())
-            .args(["status", "m.toml", "--out"])
-            .arg(&out)
-            .output()
-            .unwrap(),
-        "harness status",
-    );
+    let st = status_in(tmp.path(), &out);
     assert!(st.contains("slurm cancelled"), "{st}");
 
     // the next submit queues exactly the runs that are not done, and they all end done
@@ -1066,23 +1071,12 @@ fn slurm_a_task_signalled_before_its_time_limit_checkpoints_and_the_next_submiss
         None,
         "the signalled run published nothing"
     );
-    let log: String = std::fs::read_dir(sub1.join("logs"))
-        .unwrap()
-        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
-        .collect();
+    let log = task_logs(&sub1);
     assert!(
         log.contains("interrupted by SIGUSR1") && log.contains("resumes it from its checkpoint"),
         "{log}"
     );
-    let st = ok(
-        &harness()
-            .current_dir(tmp.path())
-            .args(["status", "m.toml", "--out"])
-            .arg(&out)
-            .output()
-            .unwrap(),
-        "harness status",
-    );
+    let st = status_in(tmp.path(), &out);
     assert!(
         st.contains("interrupted: resumes from its checkpoint"),
         "{st}"
@@ -1150,10 +1144,7 @@ fn slurm_a_task_reaching_its_time_limit_is_signalled_by_slurm_and_a_resubmission
     );
     let sub1 = out.join("limit/slurm/1");
     wait_for(&submission_jobs(&sub1));
-    let log: String = std::fs::read_dir(sub1.join("logs"))
-        .unwrap()
-        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
-        .collect();
+    let log = task_logs(&sub1);
     assert!(log.contains("stopped (interrupted by SIGUSR1"), "{log}");
     let dirs = run_dirs(&out.join("limit"));
     assert_eq!(

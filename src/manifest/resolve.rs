@@ -866,12 +866,7 @@ fn run_of(
             }
         }
     }
-    let mut invalid = p.validate_keyed();
-    if invalid.is_empty() {
-        // the scene's totals, once each count is known to be in its own range
-        invalid = crate::scene::size_problems(&p, scene.n_cells());
-    }
-    for e in invalid {
+    for e in crate::scene::problems(&p, scene.n_cells()) {
         report_invalid(c, base, points, place, label, e);
     }
     RunSpec {

@@ -100,7 +100,7 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
         // left as a killed one is (its running.json, its checkpoint), and the next `harness
         // run` or submission resumes it from the checkpoint it wrote at the signal
         let _ = std::fs::remove_dir_all(&staged);
-        let resumes = if checkpoint::path(ctx.out, ctx.experiment, &spec.id).exists() {
+        let resumes = if ckpt.exists() {
             "the next harness run or submission resumes it from its checkpoint"
         } else {
             "no checkpoint yet (still inflating): the next harness run or submission starts it over"
@@ -464,8 +464,8 @@ impl<'a> Recorder<'a> {
         let Some((_, payload)) = checkpoint::read(self.checkpoint, &self.spec.id)? else {
             return Ok(None);
         };
-        let empty = Recorder::new(self.spec, self.progress, self.checkpoint);
-        let c = checkpoint::decode(&payload, empty.series, empty.frames)?;
+        let frames = Table::new(&frame_schema(&self.spec.recording.fields));
+        let c = checkpoint::decode(&payload, Table::new(SERIES), frames)?;
         self.series = c.series;
         self.frames = c.frames;
         self.pending = c.pending;
@@ -551,10 +551,15 @@ fn simulate_and_record(
     checkpoint::remove_partials(ckpt);
     let mut notes = Vec::new();
     let mut rec = Recorder::new(spec, progress, ckpt);
-    let from = rec.restore().unwrap_or_else(|why| {
-        notes.push(format!("its checkpoint was refused ({why}): started over"));
+    // a checkpoint refused (unreadable, or not fitting the scene) is removed and the run starts
+    // over with an empty recorder, saying why
+    let start_over = |why: String, notes: &mut Vec<String>| {
+        *notes = vec![format!("its checkpoint was refused ({why}): started over")];
         let _ = checkpoint::remove(ckpt);
-        rec = Recorder::new(spec, progress, ckpt);
+        Recorder::new(spec, progress, ckpt)
+    };
+    let from = rec.restore().unwrap_or_else(|why| {
+        rec = start_over(why, &mut notes);
         None
     });
     if let Some((snapshot, _)) = &from {
@@ -567,18 +572,14 @@ fn simulate_and_record(
     let run = |rec: &mut Recorder, from| {
         single::run_from(&spec.params, spec.scene, spec.protocol, threads, rec, from)
     };
-    let res = match run(&mut rec, from) {
+    let mut res = match run(&mut rec, from) {
         Ok(r) => r,
         Err(RunError::Invalid(errs)) => return Err(errs.join("; ")),
         Err(RunError::Misfit(why)) => {
-            notes.clear();
-            notes.push(format!("its checkpoint was refused ({why}): started over"));
-            let _ = checkpoint::remove(ckpt);
-            rec = Recorder::new(spec, progress, ckpt);
+            rec = start_over(why, &mut notes);
             run(&mut rec, None).map_err(|e| format!("{e:?}"))?
         }
     };
-    let mut res = res;
     res.warnings.extend(notes);
     res.warnings.extend(rec.checkpoint_error.take());
     if let Some(e) = rec.bad_row.take() {

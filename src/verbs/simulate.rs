@@ -10,12 +10,10 @@ use serde_json::{Value, json};
 
 pub fn simulate(args: SimulateArgs) -> Result<(), Error> {
     let p = args.params.resolve().map_err(Error::bad)?;
-    let mut errs = p.validate();
-    if errs.is_empty() {
-        // the scene's totals, once each count is in its own range (one cause, one message)
-        let sizes = crate::scene::size_problems(&p, args.scene.n_cells());
-        errs = sizes.into_iter().map(|e| e.message).collect();
-    }
+    let errs: Vec<String> = crate::scene::problems(&p, args.scene.n_cells())
+        .into_iter()
+        .map(|e| e.message)
+        .collect();
     if !errs.is_empty() {
         return Err(Error::BadInput(errs));
     }
