@@ -12,6 +12,7 @@ mod exit_status;
 mod experiments;
 mod export_vtk;
 mod forces;
+mod fresh_states;
 mod harness;
 mod inflation;
 mod manifest;

@@ -15,8 +15,8 @@ use crate::record::run_json::finite;
 use crate::record::schemas::{FRAME_FIELDS, FRAMES, SERIES, SHAPES, STATES};
 use crate::record::table::{Table, Values};
 use crate::record::{self, RUNNING, RunRecord, RunStatus, Running, Summary, lock, provenance};
-use crate::runner::interrupt;
 use crate::runner::single::{self, RunError};
+use crate::runner::{fresh, interrupt};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -73,8 +73,13 @@ pub fn execute(ctx: &Context, spec: &RunSpec, progress: Progress) -> Execution {
     };
     let metadata = metadata(ctx, spec);
     let ckpt = checkpoint::path(ctx.out, ctx.experiment, &spec.id);
+    let shared = fresh::key(spec).map(|k| (fresh::path(ctx.out, ctx.experiment, &k), k));
+    let files = Files {
+        own: &ckpt,
+        fresh: shared.as_ref().map(|(p, k)| (p.as_path(), k.as_str())),
+    };
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        pool.install(|| simulate_and_record(spec, &staged, &ckpt, &metadata, progress))
+        pool.install(|| simulate_and_record(spec, &staged, files, &metadata, progress))
     }));
     let cpu: f64 = tids
         .lock()
@@ -423,15 +428,23 @@ struct Recorder<'a> {
     frame_no: u64,
     /// A series row that did not fit the schema (ends the run).
     bad_row: Option<String>,
-    /// Where the run's checkpoint goes, and what became of the last write that failed (the run
-    /// goes on without it: a full disk costs the resume, not the run).
-    checkpoint: &'a Path,
+    /// Where the run's checkpoint goes (and its fresh state is shared), and what became of the
+    /// last write that failed (the run goes on without it: a full disk costs the resume, not the
+    /// run).
+    checkpoint: Files<'a>,
     checkpoint_error: Option<String>,
+}
+
+/// A run's checkpoint, and where the fresh state of its key is shared (runner/fresh.rs).
+#[derive(Clone, Copy)]
+struct Files<'a> {
+    own: &'a Path,
+    fresh: Option<(&'a Path, &'a str)>,
 }
 
 impl<'a> Recorder<'a> {
     /// A recorder with no rows yet.
-    fn new(spec: &'a RunSpec, progress: Progress<'a>, checkpoint: &'a Path) -> Recorder<'a> {
+    fn new(spec: &'a RunSpec, progress: Progress<'a>, checkpoint: Files<'a>) -> Recorder<'a> {
         let frame_times = &spec.recording.frames;
         let mut pending: Vec<f64> = frame_times
             .iter()
@@ -461,16 +474,44 @@ impl<'a> Recorder<'a> {
     /// bookkeeping) and what the protocol resumes from; `Err` says why a checkpoint there was
     /// refused (then it is removed and the run starts over).
     fn restore(&mut self) -> Result<Option<(Snapshot, Resume)>, String> {
-        let Some((_, payload)) = checkpoint::read(self.checkpoint, &self.spec.id)? else {
+        let Some((_, payload)) = checkpoint::read(self.checkpoint.own, &self.spec.id)? else {
             return Ok(None);
         };
         let frames = Table::new(&frame_schema(&self.spec.recording.fields));
         let c = checkpoint::decode(&payload, Table::new(SERIES), frames)?;
+        Ok(Some(self.take(c)))
+    }
+
+    /// The fresh state another run of this run's key shared, read into this recorder, and a note
+    /// saying so; none when there is none, or it was refused (the note says why; the run then
+    /// inflates itself).
+    fn borrow(&mut self) -> (Option<(Snapshot, Resume)>, Option<String>) {
+        let Some((path, key)) = self.checkpoint.fresh else {
+            return (None, None);
+        };
+        let frames = Table::new(&frame_schema(&self.spec.recording.fields));
+        match fresh::borrow(path, key, &self.spec.id, frames) {
+            Ok(None) => (None, None),
+            Ok(Some((c, lender))) => (
+                Some(self.take(c)),
+                Some(format!("took its fresh state from run {lender} ({key})")),
+            ),
+            Err(why) => (
+                None,
+                Some(format!(
+                    "the shared fresh state {key} was refused ({why}): inflated"
+                )),
+            ),
+        }
+    }
+
+    /// Takes a checkpoint's rows and frame bookkeeping; what the protocol resumes from.
+    fn take(&mut self, c: checkpoint::Contents) -> (Snapshot, Resume) {
         self.series = c.series;
         self.frames = c.frames;
         self.pending = c.pending;
         self.frame_no = c.frame_no;
-        Ok(Some((c.system, c.resume)))
+        (c.system, c.resume)
     }
 }
 
@@ -529,12 +570,20 @@ impl Observer for Recorder<'_> {
             t_s: sys.state.t,
             step: sys.state.step,
         };
-        let written = checkpoint::write(self.checkpoint, &self.spec.id, &progress, &payload);
+        let written = checkpoint::write(self.checkpoint.own, &self.spec.id, &progress, &payload);
         if let Err(e) = written {
             self.checkpoint_error = Some(format!(
                 "a checkpoint at step {} was not written: {e}",
                 progress.step
             ));
+        }
+        // the boundary after the fresh state: shared with the runs of the same key
+        if let Some((path, key)) = self.checkpoint.fresh
+            && at.out.states.len() == 1
+            && at.inside.is_none()
+            && let Err(e) = fresh::lend(path, key, &progress, &payload)
+        {
+            self.checkpoint_error = Some(format!("the fresh state was not shared: {e}"));
         }
     }
 }
@@ -542,33 +591,40 @@ impl Observer for Recorder<'_> {
 fn simulate_and_record(
     spec: &RunSpec,
     dir: &Path,
-    ckpt: &Path,
+    files: Files,
     metadata: &[(String, String)],
     progress: Progress,
 ) -> Result<Execution, String> {
     let threads = rayon::current_num_threads();
     let frame_times = &spec.recording.frames;
+    let ckpt = files.own;
     checkpoint::remove_partials(ckpt);
     let mut notes = Vec::new();
-    let mut rec = Recorder::new(spec, progress, ckpt);
+    let mut rec = Recorder::new(spec, progress, files);
     // a checkpoint refused (unreadable, or not fitting the scene) is removed and the run starts
     // over with an empty recorder, saying why
     let start_over = |why: String, notes: &mut Vec<String>| {
         *notes = vec![format!("its checkpoint was refused ({why}): started over")];
         let _ = checkpoint::remove(ckpt);
-        Recorder::new(spec, progress, ckpt)
+        Recorder::new(spec, progress, files)
     };
     let from = rec.restore().unwrap_or_else(|why| {
         rec = start_over(why, &mut notes);
         None
     });
-    if let Some((snapshot, _)) = &from {
+    let from = if let Some((snapshot, _)) = &from {
         let (t, step) = snapshot.time();
         notes.push(format!(
             "resumed from its checkpoint at step {step}, t = {:.4} us",
             t * 1e6
         ));
-    }
+        from
+    } else {
+        // no checkpoint of its own: the fresh state another run of its key shared, if any
+        let (borrowed, note) = rec.borrow();
+        notes.extend(note);
+        borrowed
+    };
     let run = |rec: &mut Recorder, from| {
         single::run_from(&spec.params, spec.scene, spec.protocol, threads, rec, from)
     };

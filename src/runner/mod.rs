@@ -1,7 +1,9 @@
 //! Running simulations: one run (`single`), one run with its records (`execute`), the plan
-//! executor over a manifest's grid (`plan`), and a signal's request to stop (`interrupt`).
+//! executor over a manifest's grid (`plan`), the fresh states runs share (`fresh`), and a
+//! signal's request to stop (`interrupt`).
 
 pub mod execute;
+pub mod fresh;
 pub mod interrupt;
 pub mod plan;
 pub mod single;

@@ -2,6 +2,7 @@
 //! progress bars; a failed or unstable run is recorded and the others go on.
 
 use super::execute::{self, Context, Execution};
+use super::fresh;
 use crate::manifest::{Experiment, Protocol, RunSpec};
 use crate::record::lock::{self, Claim};
 use crate::record::schemas::{PLAN, param_kind};
@@ -10,7 +11,7 @@ use crate::record::{self, RunState, RunStatus};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// `plan.parquet`: one row per run with every parameter as a `p_<key>` column.
 pub fn write_plan(exp: &Experiment, out: &Path) -> std::io::Result<PathBuf> {
@@ -136,6 +137,92 @@ pub fn select<'a>(exp: &'a Experiment, opts: &RunOptions) -> Selection<'a> {
     sel
 }
 
+/// A run's expected cost, particles x steps, for the order runs are taken in: the particles of
+/// its cells, and the steps of its inflation's shortest span plus 25 us per dryness state (a
+/// state of the apple cell takes 10-70 us, drain and relaxation). Only the order it gives counts.
+pub fn expected_cost(spec: &RunSpec) -> f64 {
+    let p = &spec.params;
+    let particles = (p.n_wall + p.n_fluid) as f64 * spec.scene.n_cells() as f64;
+    let states = match spec.protocol {
+        Protocol::Drying => p.dryness_states.len() as f64,
+        Protocol::Inflation => 0.0,
+    };
+    let t = p.relax_time_s + p.min_time_s.max(p.mce_window_at_s) + 25e-6 * states;
+    particles * t / p.dt_s
+}
+
+/// Orders the runs longest first (stable: the plan's order among equals), so that jobs share
+/// the work evenly and the longest run is not the one left alone at the end: with 2 jobs, the
+/// aggregates study's three quads taken last left one core idle for a whole quad.
+fn longest_first(todo: &mut [&RunSpec]) {
+    todo.sort_by(|a, b| expected_cost(b).total_cmp(&expected_cost(a)));
+}
+
+/// The runs left to take, and the fresh states being inflated right now (runner/fresh.rs): a job
+/// takes the first run left whose fresh state no other job is inflating at the moment (that run
+/// takes it up once it is shared, instead of inflating it a second time side by side), and only
+/// when every run left waits for one, the first of them.
+struct Queue {
+    /// Each run's shared fresh state, if it dries.
+    fresh: Vec<Option<PathBuf>>,
+    taken: Vec<bool>,
+    /// The fresh states the runs being simulated are inflating (not yet shared).
+    inflating: Vec<PathBuf>,
+}
+
+/// A run taken from the [`Queue`]: when it is dropped (the run is over, or passed over), its
+/// fresh state no longer counts as being inflated.
+struct Taken<'q> {
+    queue: &'q Mutex<Queue>,
+    index: usize,
+}
+
+impl Queue {
+    fn new(todo: &[&RunSpec], out: &Path, experiment: &str) -> Queue {
+        Queue {
+            fresh: todo
+                .iter()
+                .map(|s| fresh::key(s).map(|k| fresh::path(out, experiment, &k)))
+                .collect(),
+            taken: vec![false; todo.len()],
+            inflating: Vec::new(),
+        }
+    }
+
+    fn take(queue: &Mutex<Queue>) -> Option<Taken<'_>> {
+        let mut q = queue.lock().expect("queue");
+        // a fresh state shared since no longer waits to be
+        q.inflating.retain(|p| !p.exists());
+        let waits =
+            |q: &Queue, i: usize| q.fresh[i].as_ref().is_some_and(|p| q.inflating.contains(p));
+        let left = |q: &Queue| {
+            (0..q.taken.len())
+                .filter(|&i| !q.taken[i])
+                .collect::<Vec<_>>()
+        };
+        let left = left(&q);
+        let index = *left.iter().find(|&&i| !waits(&q, i)).or(left.first())?;
+        q.taken[index] = true;
+        if let Some(p) = q.fresh[index].clone()
+            && !p.exists()
+        {
+            q.inflating.push(p);
+        }
+        Some(Taken { queue, index })
+    }
+}
+
+impl Drop for Taken<'_> {
+    fn drop(&mut self) {
+        let mut q = self.queue.lock().expect("queue");
+        if let Some(p) = q.fresh[self.index].clone()
+            && let Some(k) = q.inflating.iter().position(|x| *x == p)
+        {
+            q.inflating.remove(k);
+        }
+    }
+}
+
 /// Whether a run in `state` is one to simulate: not done, not running, and, unless
 /// `--retry-failed`, not recorded unstable or failed either.
 fn wanted(state: &RunState, opts: &RunOptions) -> bool {
@@ -153,10 +240,11 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
         execute::clear_finished_checkpoints(&opts.out, &exp.name);
     }
     let Selection {
-        todo,
+        mut todo,
         skipped,
         held,
     } = select(exp, opts);
+    longest_first(&mut todo);
     let report = Mutex::new(Report {
         skipped,
         held,
@@ -175,7 +263,7 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
         .expect("static template"),
     );
     overall.set_prefix(exp.name.clone());
-    let next = AtomicUsize::new(0);
+    let queue = Mutex::new(Queue::new(&todo, &opts.out, &exp.name));
     let stop = AtomicBool::new(false);
     let ctx = Context {
         experiment: &exp.name,
@@ -197,8 +285,10 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
                     if stop.load(Ordering::SeqCst) {
                         break;
                     }
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(spec) = todo.get(i) else { break };
+                    let Some(taken) = Queue::take(&queue) else {
+                        break;
+                    };
+                    let spec = todo[taken.index];
                     // one owner per run: claim it, then look again, since another process may
                     // have finished it after this one read the plan's states
                     let dir = record::run_dir(&opts.out, &exp.name, &spec.id);
@@ -296,5 +386,61 @@ pub fn run_experiment(exp: &Experiment, opts: &RunOptions) -> std::io::Result<Re
         }
     });
     overall.finish_and_clear();
+    // the shared fresh states go once no run of the plan is left to take one up
+    if !opts.keep_checkpoints {
+        fresh::clear_when_over(&opts.out, exp);
+    }
     Ok(report.into_inner().expect("report"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifest::{Material, Recording};
+    use crate::model::params::Params;
+    use crate::scene::Scene;
+
+    fn spec(id: &str, scene: Scene, protocol: Protocol, p: Params) -> RunSpec {
+        RunSpec {
+            id: id.into(),
+            label: id.into(),
+            scene,
+            protocol,
+            material: Material::apple(),
+            params: p,
+            recording: Recording::none(),
+            varying: Vec::new(),
+            ablation: None,
+        }
+    }
+
+    #[test]
+    fn runs_are_taken_longest_first_and_equals_in_the_plans_order() {
+        let d = Params::default;
+        let small_dt = Params { dt_s: 1e-9, ..d() };
+        // the aggregates study's order (singles, pairs, quads, three seeds each), an inflation and
+        // an inflation at a quarter of the step
+        let mut runs = Vec::new();
+        for (scene, name) in [(Scene::Single, "s"), (Scene::Pair, "p"), (Scene::Quad, "q")] {
+            for seed in 1..=3 {
+                runs.push(spec(&format!("{name}{seed}"), scene, Protocol::Drying, d()));
+            }
+        }
+        runs.push(spec("i", Scene::Single, Protocol::Inflation, d()));
+        runs.push(spec("i-dt", Scene::Single, Protocol::Inflation, small_dt));
+        let mut todo: Vec<&RunSpec> = runs.iter().collect();
+        longest_first(&mut todo);
+        let order: Vec<&str> = todo.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(
+            order,
+            [
+                "q1", "q2", "q3", "p1", "p2", "p3", "s1", "s2", "s3", "i-dt", "i"
+            ]
+        );
+        // the cost is particles x steps: a quad four singles, a step a quarter as long four times
+        let (s, q) = (expected_cost(&runs[0]), expected_cost(&runs[6]));
+        assert!((q / s - 4.0).abs() < 1e-12);
+        let (i, idt) = (expected_cost(&runs[9]), expected_cost(&runs[10]));
+        assert!((idt / i - 4.0).abs() < 1e-12);
+    }
 }

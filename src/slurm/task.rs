@@ -97,6 +97,8 @@ pub fn run_task(args: &TaskRef) -> Result<RunStatus, Error> {
     interrupt::install(&[libc::SIGUSR1, libc::SIGTERM])
         .map_err(|e| Error::Failed(format!("{head}: cannot take signals: {e}")))?;
     let e = execute::execute(&ctx, spec, &|_| {});
+    // the last task of the plan to end clears the fresh states its runs shared
+    crate::runner::fresh::clear_when_over(&out, &exp);
     println!(
         "{head}: {}{}",
         e.status.name(),
