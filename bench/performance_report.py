@@ -205,6 +205,98 @@ if os.path.exists(sim):
         pass
 
 
+# the six studies before and after a change (bench/study-times.sh), when their summaries are there
+studies_dir = os.path.join(data, '..', 'studies')
+summaries = []
+for name in ('before', 'after'):
+    f = os.path.join(studies_dir, name + '.json')
+    if os.path.exists(f):
+        try:
+            summaries.append(json.load(open(f)))
+        except ValueError:
+            pass
+study_total = {}
+if len(summaries) == 2:
+    before, after = summaries
+    print('## The six studies, before and after\n')
+    print('Each study of the paper at its resolution (2067 wall / 3082 fluid particles a cell), run with '
+          '`harness run --jobs 2 --threads 1` on this machine, one study after the other '
+          '(`bash bench/study-times.sh NAME LABEL`, summarised by `bench/study_summary.py` in `studies/`). '
+          'Before: %s; after: %s.\n' % (before['label'], after['label']))
+    print('| study | runs | before (min) | after (min) | speed-up |')
+    print('|---|---:|---:|---:|---:|')
+    b_by = {x['name']: x for x in before['studies']}
+    tb = ta = 0.0
+    for x in after['studies']:
+        y = b_by.get(x['name'])
+        if y is None:
+            continue
+        tb += y['seconds']
+        ta += x['seconds']
+        print('| %s | %d | %.1f | %.1f | %.2fx |' % (
+            x['name'], len(x['runs']), y['seconds'] / 60, x['seconds'] / 60, y['seconds'] / x['seconds']))
+    print('| **all six** | | **%.1f** | **%.1f** | **%.2fx** |\n' % (tb / 60, ta / 60, tb / ta))
+    study_total = {'before': tb, 'after': ta}
+    held = [y for y in before['studies'] + after['studies'] if y.get('held_seconds', 0) > 0]
+    if held:
+        print('Held (SIGSTOP) while the machine did other work, and taken off: %s.\n' % ', '.join(
+            '%s %.0f s' % (y['name'], y['held_seconds']) for y in held))
+    print('The results side by side: over every run and every state and cell of a study, the largest '
+          'difference in A/A0, D/D0 and R/R0 (the seed\'s silhouettes) and in the fresh MCE, and how many '
+          'runs end with the same status (and, unstable, the same monitor). Tolerances (issue 24): 0.005, '
+          '0.2 percentage points, all.\n')
+    print('| study | runs compared | max \\|ΔA/A0\\| | max \\|ΔD/D0\\| | max \\|ΔR/R0\\| | max \\|ΔMCE\\| (pp) '
+          '| same status | bit-identical states |')
+    print('|---|---:|---:|---:|---:|---:|---:|---:|')
+    for x in after['studies']:
+        y = b_by.get(x['name'])
+        if y is None:
+            continue
+        common = [r for r in x['runs'] if r in y['runs']]
+        dmax = [0.0, 0.0, 0.0]
+        dmce = 0.0
+        same = ident = 0
+        for r in common:
+            a, b = x['runs'][r], y['runs'][r]
+            same += (a['status'], a['monitor']) == (b['status'], b['monitor'])
+            ident += a['states'] == b['states']
+            for k, v in a['states'].items():
+                w = b['states'].get(k)
+                if w is None:
+                    continue
+                for i in range(3):
+                    if v[i] is not None and w[i] is not None:
+                        dmax[i] = max(dmax[i], abs(v[i] - w[i]))
+            if a['mce_percent'] is not None and b['mce_percent'] is not None:
+                dmce = max(dmce, abs(a['mce_percent'] - b['mce_percent']))
+        print('| %s | %d | %.4f | %.4f | %.4f | %.3f | %d/%d | %d/%d |' % (
+            x['name'], len(common), dmax[0], dmax[1], dmax[2], dmce, same, len(common), ident, len(common)))
+    print()
+    print('The drying studies\' final state (X/X0 = 0.1) side by side, mean over the runs of each label '
+          'group that reached it (cell 0 of a single cell, the mean over the cells of an aggregate):\n')
+    print('| study | runs | A/A0 before | A/A0 after | D/D0 before | D/D0 after | R/R0 before | R/R0 after |')
+    print('|---|---|---:|---:|---:|---:|---:|---:|')
+    for x in after['studies']:
+        y = b_by.get(x['name'])
+        if y is None or x['name'] not in ('ablation', 'aggregates', 'stability'):
+            continue
+
+        def final(run):
+            keys = [k for k in run['states'] if k.endswith('/mean')] or \
+                [k for k in run['states'] if k.endswith('/0')]
+            last = max(keys, key=lambda k: int(k.split('/')[0]), default=None)
+            return run['states'][last] if last and int(last.split('/')[0]) >= 9 else None
+        finals = [(r, final(x['runs'][r]), final(y['runs'][r])) for r in x['runs'] if r in y['runs']]
+        finals = [(r, a, b) for r, a, b in finals if a and b]
+        if not finals:
+            continue
+        mean = lambda vals, i: sum(v[i] for v in vals) / len(vals)
+        print('| %s | %d reaching X/X0 = 0.1 | %s |' % (x['name'], len(finals), ' | '.join(
+            '%.4f | %.4f' % (mean([b for _, _, b in finals], i), mean([a for _, a, _ in finals], i))
+            for i in range(3))))
+    print()
+
+
 # the issue's targets (issue 5), each against the figure above
 print('## Against the targets\n')
 print('| target | figure | met |')
@@ -243,4 +335,10 @@ if os.path.exists(sim):
         row('default harness simulate under 30 s', '%.1f s' % w, w < 30.0)
     except (ValueError, KeyError, TypeError):
         pass
+two_ms = med([ms(d) for d in per_rep('cellsph', 2).values()])
+row('dam break n = 27 on 2 threads at half the 4.96 ms a step of 438ae1c (issue 24)', fmt(two_ms, '.2f') + ' ms',
+    None if two_ms is None else two_ms <= 4.96 / 2)
+if study_total:
+    row('the six studies in 45 minutes on 2 cores (issue 24)', '%.1f min (before %.1f)' % (
+        study_total['after'] / 60, study_total['before'] / 60), study_total['after'] <= 45 * 60)
 print()
