@@ -536,6 +536,18 @@ fn job_records(id: &str, key: &str) -> Vec<String> {
         .collect()
 }
 
+/// `harness run m.toml` on this machine, one thread, from `cwd` into `out`: the records a
+/// Slurm task's are held to.
+fn run_locally(cwd: &Path, out: &Path, what: &str) {
+    let r = harness()
+        .current_dir(cwd)
+        .args(["run", "m.toml", "--quiet", "--threads", "1", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    ok(&r, what);
+}
+
 fn submit_in(cwd: &Path, manifest: &str, out: &Path, extra: &[&str]) -> String {
     let r = harness()
         .current_dir(cwd)
@@ -645,13 +657,7 @@ fn slurm_a_task_on_two_cpus_gives_the_bits_of_a_local_one_thread_run() {
     );
     std::fs::write(tmp.path().join("m.toml"), m).unwrap();
     let (local, remote) = (tmp.path().join("local"), tmp.path().join("slurm"));
-    let local_run = harness()
-        .current_dir(tmp.path())
-        .args(["run", "m.toml", "--quiet", "--threads", "1", "--out"])
-        .arg(&local)
-        .output()
-        .unwrap();
-    ok(&local_run, "the local harness run");
+    run_locally(tmp.path(), &local, "the local harness run");
     submit_in(tmp.path(), "m.toml", &remote, &["--cpus-per-task", "2"]);
     wait_for(&submission_jobs(&remote.join("tiny/slurm/1")));
     let (a, b) = (
@@ -1103,13 +1109,7 @@ fn slurm_a_task_signalled_before_its_time_limit_checkpoints_and_the_next_submiss
         0,
         "checkpoint left"
     );
-    let local_run = harness()
-        .current_dir(tmp.path())
-        .args(["run", "m.toml", "--quiet", "--threads", "1", "--out"])
-        .arg(&local)
-        .output()
-        .unwrap();
-    ok(&local_run, "the uninterrupted local run");
+    run_locally(tmp.path(), &local, "the uninterrupted local run");
     let b = run_dirs(&local.join("sig"));
     assert_eq!(dirs[0].file_name(), b[0].file_name());
     for (f, skip) in [

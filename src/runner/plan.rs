@@ -193,15 +193,17 @@ impl Queue {
         let mut q = queue.lock().expect("queue");
         // a fresh state shared since no longer waits to be
         q.inflating.retain(|p| !p.exists());
-        let waits =
-            |q: &Queue, i: usize| q.fresh[i].as_ref().is_some_and(|p| q.inflating.contains(p));
-        let left = |q: &Queue| {
-            (0..q.taken.len())
-                .filter(|&i| !q.taken[i])
-                .collect::<Vec<_>>()
+        let left = |i: &usize| !q.taken[*i];
+        let waits = |i: &usize| {
+            q.fresh[*i]
+                .as_ref()
+                .is_some_and(|p| q.inflating.contains(p))
         };
-        let left = left(&q);
-        let index = *left.iter().find(|&&i| !waits(&q, i)).or(left.first())?;
+        let n = q.taken.len();
+        let index = (0..n)
+            .filter(left)
+            .find(|i| !waits(i))
+            .or_else(|| (0..n).find(left))?;
         q.taken[index] = true;
         if let Some(p) = q.fresh[index].clone()
             && !p.exists()
